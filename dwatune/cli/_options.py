@@ -1,0 +1,108 @@
+"""Options shared by every command that reads a recording, and their translation to the library."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from dwatune.errors import RecordingError
+from dwatune.recording import ReadOptions
+
+Recordings = Annotated[
+    list[Path],
+    typer.Argument(
+        help="Recordings: a .bag (split parts name_0.bag name_1.bag... form one), "
+        "a ROS 2 bag folder, or a .mcap file.",
+        show_default=False,
+    ),
+]
+Distro = Annotated[
+    str | None,
+    typer.Option(
+        help="Typestore for types the recording does not define [humble; noetic for ROS 1]."
+    ),
+]
+ClockOpt = Annotated[
+    str,
+    typer.Option("--clock", help="Time line: 'header' (stamps where set) or 'receive'."),
+]
+OdomTopic = Annotated[str | None, typer.Option(help="Odometry topic (nav_msgs/Odometry).")]
+ScanTopic = Annotated[
+    list[str] | None, typer.Option(help="Laser scan topic; repeat for several scanners.")
+]
+PlanTopic = Annotated[str | None, typer.Option(help="Global plan topic (nav_msgs/Path).")]
+CmdTopic = Annotated[str | None, typer.Option(help="Recorded command topic (Twist[Stamped]).")]
+GoalTopic = Annotated[str | None, typer.Option(help="Goal topic (geometry_msgs/PoseStamped).")]
+MapTopic = Annotated[str | None, typer.Option(help="Map topic (nav_msgs/OccupancyGrid).")]
+CostmapTopic = Annotated[str | None, typer.Option(help="Local costmap topic (OccupancyGrid).")]
+StaticTf = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--static-tf",
+        help="A transform the recording lacks, as PARENT,CHILD,X,Y,YAW (metres, radians).",
+    ),
+]
+TfTolerance = Annotated[
+    float, typer.Option(help="How far (s) a transform may be used outside its known times.")
+]
+
+
+def topic_overrides(
+    odom: str | None = None,
+    scans: list[str] | None = None,
+    plan: str | None = None,
+    cmd: str | None = None,
+    goal: str | None = None,
+    map_: str | None = None,
+    costmap: str | None = None,
+) -> dict[str, str | list[str]]:
+    """The role overrides the user gave, keyed by role."""
+    given = {
+        "odom": odom,
+        "scans": scans or None,
+        "plan": plan,
+        "cmd": cmd,
+        "goal": goal,
+        "map": map_,
+        "costmap": costmap,
+    }
+    return {k: v for k, v in given.items() if v}
+
+
+def parse_static_tf(values: list[str] | None) -> dict[tuple[str, str], tuple[float, float, float]]:
+    """Parse ``PARENT,CHILD,X,Y,YAW`` strings.
+
+    Raises:
+        RecordingError: A value is not in that form.
+    """
+    out: dict[tuple[str, str], tuple[float, float, float]] = {}
+    for value in values or []:
+        parts = [p.strip() for p in value.split(",")]
+        try:
+            parent, child = parts[0].lstrip("/"), parts[1].lstrip("/")
+            x, y, yaw = (float(p) for p in parts[2:])
+        except (ValueError, IndexError):
+            msg = f"--static-tf {value!r}: expected PARENT,CHILD,X,Y,YAW (base_link,laser,0.3,0,0)"
+            raise RecordingError(msg) from None
+        out[(parent, child)] = (x, y, yaw)
+    return out
+
+
+def read_options(
+    *,
+    distro: str | None,
+    clock: str,
+    overrides: dict[str, str | list[str]],
+    static_tf: list[str] | None,
+    tf_tolerance: float,
+) -> ReadOptions:
+    """The library's :class:`ReadOptions` from the parsed command-line values."""
+    return ReadOptions(
+        distro=distro,
+        clock=clock,
+        topics=overrides,
+        static_tf=parse_static_tf(static_tf),
+        tf_tolerance_s=tf_tolerance,
+    )

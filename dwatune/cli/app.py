@@ -1,0 +1,45 @@
+"""The typer application: global options and the registry of commands."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from dwatune import __version__
+from dwatune.cli import info, make_sample
+from dwatune.cli._common import configure_logging
+
+app = typer.Typer(
+    name="dwatune",
+    help="Tune mobile-robot local planners offline, on ROS recordings.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+app.command("info")(info.command)
+app.command("make-sample")(make_sample.command)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"dwatune {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    ctx: typer.Context,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks of user errors.")] = False,
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    ctx.obj = {"debug": debug}
+    configure_logging(debug)
+
+
+def main() -> None:
+    """Entry point of the ``dwatune`` console script."""
+    app(prog_name="dwatune")

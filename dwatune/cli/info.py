@@ -1,0 +1,90 @@
+"""``dwatune info REC...``: what each recording holds and what a replay of it would use."""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from dwatune.cli import _options as o
+from dwatune.cli._common import stdout, user_errors
+from dwatune.recording import RecordingInfo, describe
+from dwatune.recording.source import group_recordings
+
+
+def command(
+    ctx: typer.Context,
+    recordings: o.Recordings,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    distro: o.Distro = None,
+    odom_topic: o.OdomTopic = None,
+    scan_topic: o.ScanTopic = None,
+    plan_topic: o.PlanTopic = None,
+    cmd_topic: o.CmdTopic = None,
+    goal_topic: o.GoalTopic = None,
+    map_topic: o.MapTopic = None,
+    costmap_topic: o.CostmapTopic = None,
+) -> None:
+    """Show format, duration, clock, topics (type, count, rate, decodes), roles and tf frames."""
+    overrides = o.topic_overrides(
+        odom_topic, scan_topic, plan_topic, cmd_topic, goal_topic, map_topic, costmap_topic
+    )
+    with user_errors(ctx):
+        infos = [
+            describe(paths, distro=distro, overrides=overrides)
+            for paths in group_recordings(recordings)
+        ]
+    if json_out:
+        data = [i.as_dict() for i in infos]
+        typer.echo(json.dumps(data[0] if len(data) == 1 else data, indent=2))
+        return
+    for info in infos:
+        _print(info)
+
+
+def _print(info: RecordingInfo) -> None:
+    files = (
+        info.path if len(info.files) == 1 else f"{info.path} (+{len(info.files) - 1} split parts)"
+    )
+    stdout.print(f"[bold]{files}[/bold]")
+    stdout.print(
+        f"  format {info.format}, {info.size_bytes / 1e6:.2f} MB, {info.messages} messages, "
+        f"types from the {info.definitions}"
+    )
+    stdout.print(f"  start {info.start_utc} ({info.start_ns} ns), duration {info.duration_s:.3f} s")
+    clock = info.clock
+    stdout.print(
+        f"  clock: {clock['default']} stamps; "
+        f"stamp - receive = {clock['stamp_minus_receive_s']:.3f} s "
+        f"({clock['note']})"
+    )
+    table = Table(show_edge=False, pad_edge=False)
+    for col in ("topic", "type", "count", "rate Hz", "decodes", "role", "frame", "stamp-recv s"):
+        table.add_column(
+            col, justify="right" if col in ("count", "rate Hz", "stamp-recv s") else "left"
+        )
+    for t in info.topics:
+        table.add_row(
+            t.name,
+            t.type,
+            str(t.count),
+            f"{t.rate_hz:.2f}" if t.rate_hz is not None else "-",
+            "yes" if t.decodes else f"[red]no[/red]: {t.why_not}",
+            ", ".join(t.roles) or "",
+            t.frame_id or "",
+            f"{t.stamp_minus_receive_s:.3f}" if t.stamp_minus_receive_s is not None else "",
+        )
+    stdout.print(table)
+    if info.tf_frames:
+        frames = ", ".join(
+            f"{child} <- {f['parent']}{' (static)' if f['static'] else ''}"
+            for child, f in info.tf_frames.items()
+        )
+        stdout.print(f"  tf frames: {frames}")
+    else:
+        stdout.print("  tf frames: none")
+    for hint in info.replay:
+        stdout.print(f"  - {hint}")
+    stdout.print()

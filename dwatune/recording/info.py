@@ -1,0 +1,259 @@
+"""``describe``: what a recording holds and what a replay of it would use (``dwatune info``)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dwatune.errors import RecordingError
+from dwatune.recording.clock import Clock, measure_clock
+from dwatune.recording.roles import TF, Roles, assign_roles
+from dwatune.recording.source import Source, open_source
+from dwatune.recording.streams import I64, frame_name, stamp_ns
+
+_HEADER_SAMPLES = 20
+
+
+@dataclass(frozen=True, slots=True)
+class TopicInfo:
+    """One topic as ``info`` reports it."""
+
+    name: str
+    type: str
+    count: int
+    rate_hz: float | None
+    decodes: bool
+    why_not: str | None
+    roles: list[str]
+    frame_id: str | None
+    stamp_minus_receive_s: float | None
+
+
+@dataclass(frozen=True, slots=True)
+class RecordingInfo:
+    """The summary of one recording; :meth:`as_dict` is what ``info --json`` prints."""
+
+    path: str
+    files: list[str]
+    format: str
+    size_bytes: int
+    definitions: str
+    start_ns: int
+    start_utc: str
+    duration_s: float
+    messages: int
+    clock: dict[str, Any]
+    topics: list[TopicInfo]
+    roles: dict[str, Any]
+    tf_frames: dict[str, dict[str, Any]]
+    replay: list[str] = field(default_factory=list)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready data."""
+        return asdict(self)
+
+
+def _size(paths: Sequence[Path]) -> int:
+    total = 0
+    for p in paths:
+        total += (
+            sum(f.stat().st_size for f in p.rglob("*") if f.is_file())
+            if p.is_dir()
+            else p.stat().st_size
+        )
+    return total
+
+
+def describe(
+    paths: Sequence[Path | str],
+    *,
+    distro: str | None = None,
+    overrides: Mapping[str, str | Sequence[str]] | None = None,
+) -> RecordingInfo:
+    """Summarise a recording: topics, rates, decodability, roles, tf frames, replay hints.
+
+    Every message's receive time is read; only tf and the first messages of each topic are
+    decoded, so this is quick on large recordings.
+
+    Raises:
+        RecordingError: The recording cannot be opened or read.
+    """
+    with open_source([Path(p) for p in paths], distro=distro) as src:
+        roles = assign_roles(src.topics, overrides, recording=src.name)
+        receive: dict[str, list[int]] = {t: [] for t in src.topics}
+        samples: dict[str, list[Any]] = {t: [] for t in src.topics}
+        failed: dict[str, str] = {}
+        frames: dict[str, dict[str, Any]] = {}
+        for topic, t, data in src.raw(src.topics):
+            receive[topic].append(t)
+            meta = src.topics[topic]
+            if not meta.decodes or topic in failed:
+                continue
+            is_tf = meta.msgtype == TF
+            if not is_tf and len(samples[topic]) >= _HEADER_SAMPLES:
+                continue
+            try:
+                msg = src.decode(topic, data)
+            except RecordingError as err:
+                failed[topic] = str(err).split(": ", 2)[-1]
+                continue
+            if is_tf:
+                _add_frames(frames, msg, static=topic == roles.tf_static)
+            if len(samples[topic]) < _HEADER_SAMPLES:
+                samples[topic].append((t, msg))
+        return _summary(src, roles, receive, samples, failed, frames)
+
+
+def _add_frames(frames: dict[str, dict[str, Any]], msg: Any, *, static: bool) -> None:
+    for tr in msg.transforms:
+        child = frame_name(tr.child_frame_id)
+        entry = frames.setdefault(
+            child, {"parent": frame_name(tr.header.frame_id), "static": static, "count": 0}
+        )
+        entry["count"] += 1
+
+
+def _header_stats(samples: list[Any]) -> tuple[str | None, tuple[I64, I64]]:
+    """The header frame of a topic's sampled messages and their (receive, stamp) arrays."""
+    frame, receive, stamp = None, [], []
+    for t, msg in samples:
+        header = getattr(msg, "header", None)
+        if header is None and getattr(msg, "transforms", None):
+            header = msg.transforms[0].header
+        if header is None:
+            continue
+        frame = frame_name(header.frame_id)
+        receive.append(t)
+        stamp.append(stamp_ns(header))
+    return frame, (np.asarray(receive, np.int64), np.asarray(stamp, np.int64))
+
+
+def _summary(
+    src: Source,
+    roles: Roles,
+    receive: dict[str, list[int]],
+    samples: dict[str, list[Any]],
+    failed: dict[str, str],
+    frames: dict[str, dict[str, Any]],
+) -> RecordingInfo:
+    role_of: dict[str, list[str]] = {}
+    for role, value in roles.as_dict().items():
+        for topic in [value] if isinstance(value, str) else value or []:
+            role_of.setdefault(topic, []).append(role)
+    stats = {name: _header_stats(samples[name]) for name in src.topics}
+    stamped = {n: pair for n, (_, pair) in stats.items() if n != roles.tf_static}
+    clock = measure_clock("header", stamped, roles.clock_preference())
+    topics = []
+    for name, meta in sorted(src.topics.items()):
+        times = np.asarray(receive[name], np.int64)
+        span = (times[-1] - times[0]) / 1e9 if times.size > 1 else 0.0
+        frame = stats[name][0]
+        offset = clock.topic_offsets_ns.get(name)
+        topics.append(
+            TopicInfo(
+                name=name,
+                type=meta.msgtype,
+                count=int(times.size) or meta.count,
+                rate_hz=round((times.size - 1) / span, 3) if span > 0 else None,
+                decodes=meta.decodes and name not in failed,
+                why_not=failed.get(name, meta.why_not),
+                roles=role_of.get(name, []),
+                frame_id=frame,
+                stamp_minus_receive_s=round(offset / 1e9, 6) if offset is not None else None,
+            )
+        )
+    start = src.start_ns
+    return RecordingInfo(
+        path=str(src.paths[0]),
+        files=[str(p) for p in src.paths],
+        format=src.format,
+        size_bytes=_size(src.paths),
+        definitions=src.definitions_from,
+        start_ns=start,
+        start_utc=datetime.fromtimestamp(start / 1e9, UTC).isoformat(timespec="milliseconds"),
+        duration_s=round((src.end_ns - start) / 1e9, 6) if src.end_ns > start else 0.0,
+        messages=sum(t.count for t in topics),
+        clock=_clock_summary(clock),
+        topics=topics,
+        roles=roles.as_dict(),
+        tf_frames=dict(sorted(frames.items())),
+        replay=_replay_hints(roles, topics, frames),
+    )
+
+
+def _clock_summary(clock: Clock) -> dict[str, Any]:
+    offset_s = clock.offset_ns / 1e9
+    if clock.reference is None:
+        note = "no header stamps: every message is on receive time"
+    elif abs(offset_s) > 3600:
+        note = (
+            f"header stamps of {clock.reference} and receive times differ by "
+            f"{offset_s / 86400:.1f} days (simulation or unsynchronised clock); unstamped "
+            "messages are moved onto header time"
+        )
+    else:
+        note = f"header stamps of {clock.reference} and receive times agree"
+    if clock.shifts_ns:
+        other = ", ".join(sorted(clock.shifts_ns))
+        note += f"; {other} stamped on another time base, shifted onto {clock.reference}'s"
+    return {
+        "default": "header",
+        "reference": clock.reference,
+        "stamp_minus_receive_s": round(offset_s, 6),
+        "shifted_topics_s": {t: round(v / 1e9, 6) for t, v in sorted(clock.shifts_ns.items())},
+        "note": note,
+    }
+
+
+def _connected(frames: dict[str, dict[str, Any]], a: str, b: str) -> bool:
+    def chain(f: str) -> list[str]:
+        out = [f]
+        while out[-1] in frames and frames[out[-1]]["parent"] not in out:
+            out.append(frames[out[-1]]["parent"])
+        return out
+
+    return bool(set(chain(a)) & set(chain(b)))
+
+
+def _replay_hints(
+    roles: Roles, topics: list[TopicInfo], frames: dict[str, dict[str, Any]]
+) -> list[str]:
+    by_name = {t.name: t for t in topics}
+    hints = []
+    if roles.odom is None:
+        hints.append(
+            "no odometry (nav_msgs/Odometry): replay is not possible; name one with --odom-topic"
+        )
+    else:
+        hints.append(f"odometry from {roles.odom}")
+    odom_frame = by_name[roles.odom].frame_id if roles.odom else None
+    if not roles.scans:
+        hints.append("no laser scans (sensor_msgs/LaserScan): name one with --scan-topic")
+    for scan in roles.scans:
+        frame = by_name[scan].frame_id
+        if odom_frame and frame and frame != odom_frame and frame not in frames:
+            hints.append(f"scans {scan} in frame {frame!r}, which tf lacks: give --static-tf")
+        elif odom_frame and frame and not _connected(frames, frame, odom_frame):
+            hints.append(f"scans {scan}: frame {frame!r} is not connected to {odom_frame!r} in tf")
+        else:
+            hints.append(f"scans from {scan}")
+    if roles.plan is None:
+        hints.append("no plan: replay with --plan odom-future (or --goal x,y with a map)")
+    else:
+        hints.append(f"plan from {roles.plan}")
+    hints.append(
+        f"recorded commands from {roles.cmd}"
+        if roles.cmd
+        else "no recorded commands: no agreement figures"
+    )
+    for role in sorted(roles.by_type_only):
+        topic = getattr(roles, role)
+        hints.append(
+            f"{role}: {topic} chosen by type only; override with --{role.replace('_', '-')}-topic"
+        )
+    return hints

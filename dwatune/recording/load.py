@@ -1,0 +1,290 @@
+"""``open_recording``: read the topics in use of a recording once, into time-sorted arrays."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Generic, Literal, TypeVar
+
+import numpy as np
+
+from dwatune.errors import RecordingError
+from dwatune.recording.clock import Clock, measure_clock
+from dwatune.recording.roles import TWIST_STAMPED, Roles, assign_roles
+from dwatune.recording.source import Format, TopicMeta, open_source
+from dwatune.recording.streams import (
+    I64,
+    GridMessage,
+    OdomBuilder,
+    OdomStream,
+    PathBuilder,
+    PoseListStream,
+    ScanBuilder,
+    ScanStream,
+    TfBuilder,
+    TfStream,
+    TwistBuilder,
+    TwistStream,
+    grid_message,
+)
+from dwatune.recording.tf import TfBuffer
+from dwatune.types import Frame
+
+log = logging.getLogger(__name__)
+S = TypeVar("S")
+PlanSource = Literal["recorded", "odom-future", "none"]
+
+
+@dataclass(frozen=True, slots=True)
+class ReadOptions:
+    """How to read a recording: typestore fallback, clock, topic overrides, tf defaults."""
+
+    distro: str | None = None
+    clock: str = "header"
+    topics: Mapping[str, str | Sequence[str]] = field(default_factory=dict)
+    static_tf: Mapping[tuple[str, str], tuple[float, float, float]] = field(default_factory=dict)
+    tf_tolerance_s: float = 0.2
+    read_costmap: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class Timed(Generic[S]):
+    """A stream with its messages sorted by their time ``t`` on the replay's clock."""
+
+    stream: S
+    t: I64
+
+
+@dataclass(frozen=True, slots=True)
+class Recording:
+    """The decoded inputs of one recording, on one clock, ready to be turned into ticks.
+
+    Only the topics of the roles in use are held, as arrays; :meth:`ticks` builds frames on
+    demand, so a sweep reuses one ``Recording`` for every configuration.
+    """
+
+    paths: tuple[Path, ...]
+    format: Format
+    topics: dict[str, TopicMeta]
+    roles: Roles
+    clock: Clock
+    odom: Timed[OdomStream] | None
+    scans: tuple[Timed[ScanStream], ...]
+    plan: Timed[PoseListStream] | None
+    goal: Timed[PoseListStream] | None
+    cmd: Timed[TwistStream] | None
+    map: GridMessage | None
+    costmaps: tuple[GridMessage, ...]
+    tf: TfBuffer
+
+    @property
+    def name(self) -> str:
+        """The recording's file or folder name."""
+        return self.paths[0].name
+
+    @property
+    def odom_frame(self) -> str:
+        """The frame the planner works in: the odometry's header frame (``odom`` by default)."""
+        return self.require_odom().stream.frame_id or "odom"
+
+    @property
+    def base_frame(self) -> str:
+        """The robot's base frame: the odometry's child frame (``base_link`` by default)."""
+        return self.require_odom().stream.child_frame_id or "base_link"
+
+    def require_odom(self) -> Timed[OdomStream]:
+        """The odometry stream.
+
+        Raises:
+            RecordingError: The recording has no odometry.
+        """
+        if self.odom is None:
+            msg = (
+                f"{self.name}: no odometry: no nav_msgs/Odometry topic decodes "
+                f"(topics: {', '.join(sorted(self.topics)) or 'none'}); "
+                "name one with --odom-topic"
+            )
+            raise RecordingError(msg)
+        return self.odom
+
+    def ticks(
+        self,
+        frequency: float,
+        *,
+        plan: PlanSource = "recorded",
+        require_scans: bool = True,
+        start_ns: int | None = None,
+        end_ns: int | None = None,
+        plan_time: Literal["stamp", "tick"] = "stamp",
+        future_window_m: float = 6.0,
+    ) -> Iterator[Frame]:
+        """Yield a :class:`Frame` every ``1 / frequency`` s over the span where the inputs exist.
+
+        ``plan="odom-future"`` substitutes the robot's own recorded path from each tick on,
+        cut where it leaves a square of ``future_window_m`` centred on the robot.
+        ``plan_time="stamp"`` moves a plan into odom with the transform at the plan's stamp;
+        ``"tick"`` uses the transform at the tick, as move_base's plan transform does.
+
+        Raises:
+            RecordingError: A needed input is missing, or the span is empty.
+            TransformError: A frame cannot be transformed into the odom frame.
+        """
+        from dwatune.recording.ticks import iter_ticks
+
+        return iter_ticks(
+            self,
+            frequency,
+            plan=plan,
+            require_scans=require_scans,
+            start_ns=start_ns,
+            end_ns=end_ns,
+            plan_time=plan_time,
+            future_window_m=future_window_m,
+        )
+
+
+def _sorted(stream: S, t: I64) -> Timed[S]:
+    """``stream`` with every per-message field reordered by ``t``."""
+    order = np.argsort(t, kind="stable")
+    if np.all(order == np.arange(order.shape[0])):
+        return Timed(stream, t)
+    changes: dict[str, Any] = {}
+    n = t.shape[0]
+    for f in dataclasses.fields(stream):  # type: ignore[arg-type]
+        value = getattr(stream, f.name)
+        if isinstance(value, np.ndarray) and value.shape[:1] == (n,):
+            changes[f.name] = value[order]
+        elif isinstance(value, tuple) and len(value) == n:
+            changes[f.name] = tuple(value[i] for i in order)
+    return Timed(dataclasses.replace(stream, **changes), t[order])  # type: ignore[type-var]
+
+
+def open_recording(paths: Sequence[Path | str], options: ReadOptions | None = None) -> Recording:
+    """Read the topics a replay uses from a recording (one file, split bags, or a bag folder).
+
+    Raises:
+        RecordingError: The recording is missing, damaged, or an override does not fit it.
+    """
+    opts = options or ReadOptions()
+    with open_source([Path(p) for p in paths], distro=opts.distro) as src:
+        roles = assign_roles(src.topics, opts.topics, recording=src.name)
+        builders: dict[str, Any] = {}
+        if roles.odom:
+            builders[roles.odom] = OdomBuilder(roles.odom)
+        for topic in roles.scans:
+            builders[topic] = ScanBuilder(topic)
+        if roles.plan:
+            builders[roles.plan] = PathBuilder(roles.plan)
+        if roles.goal:
+            builders[roles.goal] = PathBuilder(roles.goal, single=True)
+        if roles.cmd:
+            stamped = src.topics[roles.cmd].msgtype == TWIST_STAMPED
+            builders[roles.cmd] = TwistBuilder(roles.cmd, stamped)
+        if roles.tf:
+            builders[roles.tf] = TfBuilder(static=False)
+        if roles.tf_static:
+            builders[roles.tf_static] = TfBuilder(static=True)
+        grids: dict[str, list[GridMessage]] = {}
+        for grid_topic in (roles.map, roles.costmap if opts.read_costmap else None):
+            if grid_topic:
+                grids[grid_topic] = []
+        for topic, receive, data in src.raw([*builders, *grids]):
+            msg = src.decode(topic, data)
+            if topic in grids:
+                grids[topic].append(grid_message(receive, msg))
+            else:
+                builders[topic].add(receive, msg)
+        paths_t, fmt, topics = src.paths, src.format, src.topics
+    streams = {topic: b.build() for topic, b in builders.items()}
+    return _assemble(paths_t, fmt, topics, roles, streams, grids, opts)
+
+
+def _assemble(
+    paths: tuple[Path, ...],
+    fmt: Format,
+    topics: dict[str, TopicMeta],
+    roles: Roles,
+    streams: dict[str, Any],
+    grids: dict[str, list[GridMessage]],
+    opts: ReadOptions,
+) -> Recording:
+    name = paths[0].name
+    samples = {t: (s.receive, s.stamp) for t, s in streams.items() if t != roles.tf_static}
+    clock = measure_clock(opts.clock, samples, roles.clock_preference())
+
+    def timed(topic: str | None) -> Timed[Any] | None:
+        if topic is None or topic not in streams:
+            return None
+        s = streams[topic]
+        return _sorted(s, clock.times(topic, s.receive, s.stamp))
+
+    odom = timed(roles.odom)
+    if odom is not None:
+        _check_finite(name, odom.stream.topic, odom.stream.pose, "pose")
+        _check_finite(name, odom.stream.topic, odom.stream.twist, "twist")
+    tfs = {t: streams[t] for t in (roles.tf, roles.tf_static) if t}
+    tf = _tf_buffer(tfs, clock, opts, odom)
+    scans = tuple(x for t in roles.scans if (x := timed(t)) is not None)
+    map_msgs = grids.get(roles.map or "", [])
+    return Recording(
+        paths=paths,
+        format=fmt,
+        topics=topics,
+        roles=roles,
+        clock=clock,
+        odom=odom,
+        scans=scans,
+        plan=timed(roles.plan),
+        goal=timed(roles.goal),
+        cmd=timed(roles.cmd),
+        map=map_msgs[-1] if map_msgs else None,
+        costmaps=tuple(grids.get(roles.costmap or "", [])),
+        tf=tf,
+    )
+
+
+def _check_finite(name: str, topic: str, values: np.ndarray[Any, Any], what: str) -> None:
+    bad = ~np.isfinite(values).all(axis=1)
+    if bad.any():
+        msg = (
+            f"{name}: {topic} has {int(bad.sum())} messages with a NaN or infinite {what} "
+            f"(first at message {int(np.argmax(bad))}); the odometry must be finite"
+        )
+        raise RecordingError(msg)
+
+
+def _tf_buffer(
+    tf_streams: Mapping[str, TfStream],
+    clock: Clock,
+    opts: ReadOptions,
+    odom: Timed[OdomStream] | None,
+) -> TfBuffer:
+    """The tf tree on the replay's clock, with the odometry as ``odom -> base`` if tf lacks it."""
+    tfs = list(tf_streams.values())
+    times = [clock.times(topic, s.receive, s.stamp) for topic, s in tf_streams.items()]
+    parent = [p for s in tfs for p in s.parent]
+    child = [c for s in tfs for c in s.child]
+    static = [s.static for s in tfs for _ in s.child]
+    poses = [s.pose for s in tfs]
+    if odom is not None:
+        o = odom.stream
+        frame, base = (
+            (o.frame_id or "odom").lstrip("/"),
+            (o.child_frame_id or "base_link").lstrip("/"),
+        )
+        if not any(c == base for c in child):
+            times.append(odom.t)
+            parent += [frame] * len(odom.t)
+            child += [base] * len(odom.t)
+            static += [False] * len(odom.t)
+            poses.append(o.pose)
+    tolerance = int(opts.tf_tolerance_s * 1e9)
+    if not parent:
+        return TfBuffer([], tolerance_ns=tolerance).with_defaults(opts.static_tf)
+    buffer = TfBuffer.from_rows(
+        np.concatenate(times), parent, child, np.concatenate(poses), static, tolerance_ns=tolerance
+    )
+    return buffer.with_defaults(opts.static_tf)

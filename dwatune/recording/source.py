@@ -1,0 +1,354 @@
+"""Opening a recording: the one place that talks to rosbags' AnyReader and mcap's reader.
+
+A :class:`Source` hides the container (ROS 1 bag, ROS 2 bag folder, plain MCAP) behind the same
+three things: the topics with their types and counts, an iterator of raw messages in receive-time
+order, and a decoder. rosbags reads ROS 1 bags, ROS 2 folders and ROS 2-profile MCAP files;
+ROS 1-profile MCAP files, which rosbags rejects, go through mcap's reader with the same rosbags
+typestore doing the decoding, so every message is decoded by one code path.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+import sqlite3
+import struct
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import ExitStack
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.interfaces import Connection
+from rosbags.rosbag1 import ReaderError as Reader1Error
+from rosbags.rosbag2 import ReaderError as Reader2Error
+from rosbags.serde import SerdeError
+from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
+from rosbags.typesys.store import Typestore
+
+from dwatune.errors import RecordingError
+
+log = logging.getLogger(__name__)
+
+Format = Literal["ros1-bag", "ros2-sqlite3", "ros2-mcap", "mcap-ros2", "mcap-ros1"]
+DISTROS = {s.value.removeprefix("ros2_").removeprefix("ros1_"): s for s in Stores}
+# Errors the readers raise for damaged files, at open time or while iterating.
+_READ_ERRORS = (
+    AnyReaderError,
+    Reader1Error,
+    Reader2Error,
+    TypesysError,
+    struct.error,
+    sqlite3.DatabaseError,
+    EOFError,
+    UnicodeDecodeError,
+)
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
+_BAG_MAGIC = b"#ROSBAG V2.0\n"
+
+
+@dataclass(frozen=True, slots=True)
+class TopicMeta:
+    """One topic of a recording: its type, message count, and whether dwatune can decode it."""
+
+    name: str
+    msgtype: str
+    count: int
+    decodes: bool
+    why_not: str | None = None
+
+
+@dataclass(slots=True)
+class Source:
+    """An open recording: topics, raw messages in receive-time order, and their decoder.
+
+    Use it as a context manager (``with open_source(paths) as src``); it closes the files.
+    """
+
+    paths: tuple[Path, ...]
+    format: Format
+    start_ns: int
+    end_ns: int
+    topics: dict[str, TopicMeta]
+    typestore: Typestore
+    definitions_from: str
+    _cdr: bool
+    _stack: ExitStack
+    _reader: AnyReader | None = None
+    _mcap: Any = None
+    _connections: dict[str, list[Connection]] = field(default_factory=dict)
+
+    def __enter__(self) -> Source:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stack.close()
+
+    @property
+    def name(self) -> str:
+        """The recording's file name (the first part's, for split bags)."""
+        return self.paths[0].name
+
+    def raw(self, topics: Iterable[str]) -> Iterator[tuple[str, int, bytes | memoryview]]:
+        """Yield ``(topic, receive_ns, data)`` of the given topics, in receive-time order.
+
+        Raises:
+            RecordingError: The file is damaged part-way.
+        """
+        wanted = [t for t in topics if t in self.topics]
+        if not wanted:
+            return
+        try:
+            if self._reader is not None:
+                conns = [c for t in wanted for c in self._connections[t]]
+                for conn, stamp, data in self._reader.messages(connections=conns):
+                    yield conn.topic, stamp, data
+            else:
+                for _, channel, message in self._mcap.iter_messages(topics=wanted):
+                    yield channel.topic, message.log_time, message.data
+        except _READ_ERRORS as err:
+            msg = f"{self.name}: cannot read past a damaged part ({err}); is the file truncated?"
+            raise RecordingError(msg) from err
+
+    def decode(self, topic: str, data: bytes | memoryview) -> Any:
+        """Return the message object of ``data`` from ``topic``.
+
+        Raises:
+            RecordingError: The topic's type is not decodable or the bytes do not match it.
+        """
+        meta = self.topics[topic]
+        if not meta.decodes:
+            msg = f"{self.name}: topic {topic} cannot be decoded: {meta.why_not}"
+            raise RecordingError(msg)
+        try:
+            if self._cdr:
+                return self.typestore.deserialize_cdr(data, meta.msgtype)
+            return self.typestore.deserialize_ros1(data, meta.msgtype)
+        except (SerdeError, struct.error, IndexError, ValueError) as err:
+            msg = f"{self.name}: a {meta.msgtype} message on {topic} does not decode: {err}"
+            raise RecordingError(msg) from err
+
+
+def distro_store(distro: str) -> Typestore:
+    """Return the rosbags typestore of a ROS distribution (``humble``, ``noetic``, ...).
+
+    Raises:
+        RecordingError: The distribution is unknown.
+    """
+    store = DISTROS.get(distro.lower())
+    if store is None or store is Stores.EMPTY:
+        names = ", ".join(sorted(k for k, v in DISTROS.items() if v is not Stores.EMPTY))
+        msg = f"unknown ROS distribution {distro!r}; expected one of {names}"
+        raise RecordingError(msg)
+    return get_typestore(store)
+
+
+def detect_format(paths: Sequence[Path]) -> Format:
+    """Return the container format of ``paths`` after checking they exist and look right.
+
+    Raises:
+        RecordingError: A path is missing, empty, or not a recording.
+    """
+    if not paths:
+        msg = "no recording given"
+        raise RecordingError(msg)
+    for path in paths:
+        if not path.exists():
+            msg = f"{path}: no such file or folder"
+            raise RecordingError(msg)
+    if len(paths) > 1 and not all(p.suffix == ".bag" and p.is_file() for p in paths):
+        msg = f"{paths[0]}: only ROS 1 .bag files can be split across several files"
+        raise RecordingError(msg)
+    path = paths[0]
+    if path.is_dir():
+        meta = path / "metadata.yaml"
+        if not meta.is_file():
+            msg = f"{path}: folder has no metadata.yaml, so it is not a ROS 2 bag"
+            raise RecordingError(msg)
+        storage = re.search(r"storage_identifier:\s*(\S+)", meta.read_text(errors="replace"))
+        return (
+            "ros2-mcap" if storage and storage.group(1).strip("'\"") == "mcap" else "ros2-sqlite3"
+        )
+    with path.open("rb") as fh:
+        head = fh.read(4096)
+    if path.suffix == ".bag":
+        if not head.startswith(_BAG_MAGIC):
+            msg = f"{path}: not a ROS 1 bag (the file does not start with '#ROSBAG V2.0')"
+            raise RecordingError(msg)
+        return "ros1-bag"
+    if path.suffix == ".mcap":
+        if not head.startswith(_MCAP_MAGIC):
+            msg = f"{path}: not an MCAP file (bad magic bytes)"
+            raise RecordingError(msg)
+        return "mcap-ros1" if re.search(rb"ros1", head[8:64]) else "mcap-ros2"
+    if path.suffix == ".db3":
+        return "ros2-sqlite3"
+    msg = f"{path}: unknown recording format; expected a .bag, a .mcap or a ROS 2 bag folder"
+    raise RecordingError(msg)
+
+
+def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
+    """Open a recording for reading.
+
+    The typestore holds the recording's own message definitions first; types it lacks come from
+    ``distro`` (default: humble, or noetic for ROS 1 containers). A topic whose type is in
+    neither is marked as not decodable and never stops a read.
+
+    Raises:
+        RecordingError: The files are missing, damaged or not a recording.
+    """
+    paths = tuple(Path(p) for p in paths)
+    fmt = detect_format(paths)
+    ros1 = fmt in ("ros1-bag", "mcap-ros1")
+    fallback = distro_store(distro or ("noetic" if ros1 else "humble"))
+    stack = ExitStack()
+    try:
+        if fmt == "mcap-ros1":
+            return _open_mcap_ros1(paths, fmt, fallback, stack)
+        return _open_rosbags(paths, fmt, fallback, stack)
+    except _READ_ERRORS as err:
+        stack.close()
+        msg = f"{paths[0]}: cannot open as {fmt}: {err}"
+        raise RecordingError(msg) from err
+    except FileNotFoundError as err:
+        stack.close()
+        msg = f"{paths[0]}: {err}"
+        raise RecordingError(msg) from err
+    except BaseException:
+        stack.close()
+        raise
+
+
+def _merged_store(own: Typestore, fallback: Typestore) -> tuple[Typestore, str]:
+    """Return a typestore with ``own``'s definitions and ``fallback``'s for the types it lacks."""
+    store = get_typestore(Stores.EMPTY)
+    if own.fielddefs:
+        store.register(dict(own.fielddefs))
+    missing = {k: v for k, v in fallback.fielddefs.items() if k not in store.fielddefs}
+    store.register(missing)
+    return store, "recording" if own.fielddefs else "distro"
+
+
+def _topic_table(
+    entries: Iterable[tuple[str, str | None, int]], store: Typestore
+) -> dict[str, TopicMeta]:
+    topics: dict[str, TopicMeta] = {}
+    for name, msgtype, count in entries:
+        if msgtype is None:
+            topics[name] = TopicMeta(name, "?", count, False, "several types on one topic")
+        elif msgtype in store.fielddefs:
+            topics[name] = TopicMeta(name, msgtype, count, True)
+        else:
+            why = "no definition of the type in the recording or the distro typestore"
+            topics[name] = TopicMeta(name, msgtype, count, False, why)
+    return topics
+
+
+def _open_rosbags(
+    paths: tuple[Path, ...], fmt: Format, fallback: Typestore, stack: ExitStack
+) -> Source:
+    reader = AnyReader(list(paths), default_typestore=fallback)
+    stack.enter_context(reader)
+    own = reader.typestore if any(c.msgdef.data for c in reader.connections) else None
+    store, origin = _merged_store(own or get_typestore(Stores.EMPTY), fallback)
+    connections: dict[str, list[Connection]] = {}
+    for conn in reader.connections:
+        connections.setdefault(conn.topic, []).append(conn)
+    entries = [(name, info.msgtype, info.msgcount) for name, info in reader.topics.items()]
+    return Source(
+        paths=paths,
+        format=fmt,
+        start_ns=reader.start_time if reader.message_count else 0,
+        end_ns=reader.end_time if reader.message_count else 0,
+        topics=_topic_table(entries, store),
+        typestore=store,
+        definitions_from=origin,
+        _cdr=reader.is2,
+        _stack=stack,
+        _reader=reader,
+        _connections=connections,
+    )
+
+
+def _open_mcap_ros1(
+    paths: tuple[Path, ...], fmt: Format, fallback: Typestore, stack: ExitStack
+) -> Source:
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+
+    handle = stack.enter_context(paths[0].open("rb"))
+    try:
+        mcap = make_reader(handle)
+        summary = mcap.get_summary()
+    except (McapError, struct.error, ValueError) as err:
+        msg = f"{paths[0]}: cannot read the MCAP summary ({err}); is the file truncated?"
+        raise RecordingError(msg) from err
+    if summary is None:
+        msg = f"{paths[0]}: MCAP file has no summary section; re-index it with `mcap recover`"
+        raise RecordingError(msg)
+    own: dict[str, Any] = {}
+    for schema in summary.schemas.values():
+        if schema.encoding == "ros1msg" and schema.data:
+            name = _ros2_name(schema.name)
+            own.update(get_types_from_msg(schema.data.decode(), name))
+    own_store = get_typestore(Stores.EMPTY)
+    own_store.register(own)
+    store, origin = _merged_store(own_store, fallback)
+    counts = summary.statistics.channel_message_counts if summary.statistics else {}
+    entries = []
+    for cid, channel in summary.channels.items():
+        channel_schema = summary.schemas.get(channel.schema_id)
+        msgtype = _ros2_name(channel_schema.name) if channel_schema else None
+        entries.append((channel.topic, msgtype, counts.get(cid, 0)))
+    stats = summary.statistics
+    return Source(
+        paths=paths,
+        format=fmt,
+        start_ns=stats.message_start_time if stats else 0,
+        end_ns=stats.message_end_time if stats else 0,
+        topics=_topic_table(entries, store),
+        typestore=store,
+        definitions_from=origin,
+        _cdr=False,
+        _stack=stack,
+        _mcap=_McapIter(mcap),
+    )
+
+
+def _ros2_name(ros1_name: str) -> str:
+    """``nav_msgs/Odometry`` -> ``nav_msgs/msg/Odometry``, the names rosbags' typestores use."""
+    pkg, _, name = ros1_name.rpartition("/")
+    return ros1_name if "/msg/" in ros1_name or not pkg else f"{pkg}/msg/{name}"
+
+
+@dataclass(slots=True)
+class _McapIter:
+    """mcap's reader with its damage errors turned into the ones :meth:`Source.raw` catches."""
+
+    reader: Any
+
+    def iter_messages(self, topics: list[str]) -> Iterator[tuple[Any, Any, Any]]:
+        from mcap.exceptions import McapError
+
+        try:
+            yield from self.reader.iter_messages(topics=topics)
+        except McapError as err:
+            raise EOFError(str(err)) from err
+
+
+_SPLIT = re.compile(r"^(?P<stem>.+)_(?P<index>\d+)\.bag$")
+
+
+def group_recordings(paths: Sequence[Path]) -> list[tuple[Path, ...]]:
+    """Group command-line paths into recordings: the parts ``name_0.bag``, ``name_1.bag``, ...
+    of a split ROS 1 recording form one; every other path is a recording of its own.
+
+    Order follows the first appearance of each recording; split parts are sorted by index.
+    """
+    groups: dict[str, list[tuple[int, Path]]] = {}
+    for path in paths:
+        m = _SPLIT.match(path.name)
+        key = str(path.parent / m.group("stem")) if m else f"\0{path}"
+        groups.setdefault(key, []).append((int(m.group("index")) if m else 0, path))
+    return [tuple(p for _, p in sorted(parts)) for parts in groups.values()]

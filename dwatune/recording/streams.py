@@ -1,0 +1,308 @@
+"""Decoded topics as arrays: what a recording holds once the topics in use are read.
+
+Each ``*Stream`` is frozen and keeps one row per message, sorted by receive time, with both the
+receive time and the header stamp (0 where the message has none or it is unset). The clock that
+turns them into one time line is applied later (:mod:`dwatune.recording.clock`), so the same
+streams serve either clock. The ``_Builder`` classes accumulate rows from decoded messages.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dwatune.geometry import yaw_from_quaternion
+
+I64 = NDArray[np.int64]
+F64 = NDArray[np.float64]
+F32 = NDArray[np.float32]
+
+
+def stamp_ns(header: Any) -> int:
+    """Nanoseconds of a header's stamp (0 means unset)."""
+    stamp = header.stamp
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def frame_name(frame_id: str) -> str:
+    """A tf frame name without the leading slash ROS 1 allowed (``/odom`` is ``odom``)."""
+    return frame_id.lstrip("/")
+
+
+def pose_xyyaw(pose: Any) -> tuple[float, float, float]:
+    """``(x, y, yaw)`` of a geometry_msgs/Pose."""
+    q = pose.orientation
+    yaw = float(yaw_from_quaternion(q.x, q.y, q.z, q.w))
+    return float(pose.position.x), float(pose.position.y), yaw
+
+
+def _check_times(receive: I64, stamp: I64) -> None:
+    if receive.shape != stamp.shape or receive.ndim != 1:
+        msg = f"receive {receive.shape} and stamp {stamp.shape} must be equal 1-D arrays"
+        raise ValueError(msg)
+
+
+@dataclass(frozen=True, slots=True)
+class OdomStream:
+    """nav_msgs/Odometry: pose in ``frame_id``, twist in ``child_frame_id`` (the robot base)."""
+
+    topic: str
+    frame_id: str
+    child_frame_id: str
+    receive: I64
+    stamp: I64
+    pose: F64  # (N, 3) x, y, yaw
+    twist: F64  # (N, 3) vx, vy, omega
+
+    def __post_init__(self) -> None:
+        _check_times(self.receive, self.stamp)
+        n = self.receive.shape[0]
+        if self.pose.shape != (n, 3) or self.twist.shape != (n, 3):
+            msg = f"pose {self.pose.shape} and twist {self.twist.shape} must be ({n}, 3)"
+            raise ValueError(msg)
+
+
+@dataclass(frozen=True, slots=True)
+class ScanStream:
+    """sensor_msgs/LaserScan of one scanner. ``ranges[i]`` has the beams of message ``i``."""
+
+    topic: str
+    frame_id: str
+    receive: I64
+    stamp: I64
+    angle_min: F64
+    angle_increment: F64
+    range_min: F64
+    range_max: F64
+    ranges: tuple[F32, ...]
+
+    def __post_init__(self) -> None:
+        _check_times(self.receive, self.stamp)
+        n = self.receive.shape[0]
+        for name in ("angle_min", "angle_increment", "range_min", "range_max"):
+            if getattr(self, name).shape != (n,):
+                msg = f"{name} must have shape ({n},)"
+                raise ValueError(msg)
+        if len(self.ranges) != n:
+            msg = f"ranges must hold {n} scans, not {len(self.ranges)}"
+            raise ValueError(msg)
+
+
+@dataclass(frozen=True, slots=True)
+class PoseListStream:
+    """nav_msgs/Path (``poses[i]`` is (K, 3)) or single poses (``poses[i]`` is (1, 3))."""
+
+    topic: str
+    receive: I64
+    stamp: I64
+    frame_ids: tuple[str, ...]
+    poses: tuple[F64, ...]
+
+    def __post_init__(self) -> None:
+        _check_times(self.receive, self.stamp)
+        n = self.receive.shape[0]
+        if len(self.frame_ids) != n or len(self.poses) != n:
+            msg = f"frame_ids and poses must hold {n} entries"
+            raise ValueError(msg)
+        for p in self.poses:
+            if p.ndim != 2 or p.shape[1] != 3:
+                msg = f"each pose list must be (K, 3), got {p.shape}"
+                raise ValueError(msg)
+
+
+@dataclass(frozen=True, slots=True)
+class TwistStream:
+    """geometry_msgs/Twist or TwistStamped: the recorded commands (``stamp`` 0 if unstamped)."""
+
+    topic: str
+    stamped: bool
+    receive: I64
+    stamp: I64
+    twist: F64  # (N, 3) vx, vy, omega
+
+    def __post_init__(self) -> None:
+        _check_times(self.receive, self.stamp)
+        if self.twist.shape != (self.receive.shape[0], 3):
+            msg = f"twist must be ({self.receive.shape[0]}, 3), got {self.twist.shape}"
+            raise ValueError(msg)
+
+
+@dataclass(frozen=True, slots=True)
+class TfStream:
+    """Every transform of ``/tf`` or ``/tf_static``, one row per transform (not per message)."""
+
+    static: bool
+    receive: I64
+    stamp: I64
+    parent: tuple[str, ...]
+    child: tuple[str, ...]
+    pose: F64  # (N, 3)
+
+    def __post_init__(self) -> None:
+        _check_times(self.receive, self.stamp)
+        n = self.receive.shape[0]
+        if len(self.parent) != n or len(self.child) != n or self.pose.shape != (n, 3):
+            msg = f"parent, child and pose must hold {n} transforms"
+            raise ValueError(msg)
+
+
+@dataclass(frozen=True, slots=True)
+class GridMessage:
+    """One nav_msgs/OccupancyGrid: ``data`` int8 (H, W), row 0 at the origin's y."""
+
+    receive: int
+    stamp: int
+    frame_id: str
+    resolution: float
+    origin: F64  # (3,)
+    data: NDArray[np.int8]
+
+
+@dataclass(slots=True)
+class _Times:
+    receive: list[int] = field(default_factory=list)
+    stamp: list[int] = field(default_factory=list)
+
+    def add(self, receive: int, stamp: int) -> None:
+        self.receive.append(receive)
+        self.stamp.append(stamp)
+
+    def arrays(self) -> tuple[I64, I64]:
+        return np.asarray(self.receive, np.int64), np.asarray(self.stamp, np.int64)
+
+
+@dataclass(slots=True)
+class OdomBuilder:
+    """Accumulates nav_msgs/Odometry messages into an :class:`OdomStream`."""
+
+    topic: str
+    times: _Times = field(default_factory=_Times)
+    rows: list[tuple[float, ...]] = field(default_factory=list)
+    frames: tuple[str, str] = ("", "")
+
+    def add(self, receive: int, msg: Any) -> None:
+        if not self.rows:
+            self.frames = (frame_name(msg.header.frame_id), frame_name(msg.child_frame_id))
+        self.times.add(receive, stamp_ns(msg.header))
+        lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+        self.rows.append((*pose_xyyaw(msg.pose.pose), lin.x, lin.y, ang.z))
+
+    def build(self) -> OdomStream:
+        receive, stamp = self.times.arrays()
+        rows = np.asarray(self.rows, np.float64).reshape(-1, 6)
+        return OdomStream(self.topic, *self.frames, receive, stamp, rows[:, :3], rows[:, 3:])
+
+
+@dataclass(slots=True)
+class ScanBuilder:
+    """Accumulates sensor_msgs/LaserScan messages into a :class:`ScanStream`."""
+
+    topic: str
+    times: _Times = field(default_factory=_Times)
+    scalars: list[tuple[float, float, float, float]] = field(default_factory=list)
+    ranges: list[F32] = field(default_factory=list)
+    frame_id: str = ""
+
+    def add(self, receive: int, msg: Any) -> None:
+        if not self.ranges:
+            self.frame_id = frame_name(msg.header.frame_id)
+        self.times.add(receive, stamp_ns(msg.header))
+        self.scalars.append((msg.angle_min, msg.angle_increment, msg.range_min, msg.range_max))
+        self.ranges.append(np.asarray(msg.ranges, dtype=np.float32))
+
+    def build(self) -> ScanStream:
+        receive, stamp = self.times.arrays()
+        s = np.asarray(self.scalars, np.float64).reshape(-1, 4)
+        return ScanStream(
+            self.topic, self.frame_id, receive, stamp, s[:, 0], s[:, 1], s[:, 2], s[:, 3],
+            tuple(self.ranges),
+        )  # fmt: skip
+
+
+@dataclass(slots=True)
+class PathBuilder:
+    """Accumulates nav_msgs/Path (or PoseStamped when ``single``) into a :class:`PoseListStream`."""
+
+    topic: str
+    single: bool = False
+    times: _Times = field(default_factory=_Times)
+    frames: list[str] = field(default_factory=list)
+    poses: list[F64] = field(default_factory=list)
+
+    def add(self, receive: int, msg: Any) -> None:
+        self.times.add(receive, stamp_ns(msg.header))
+        frame = frame_name(msg.header.frame_id)
+        if self.single:
+            rows = [pose_xyyaw(msg.pose)]
+        else:
+            rows = [pose_xyyaw(p.pose) for p in msg.poses]
+            if not frame and msg.poses:
+                frame = frame_name(msg.poses[0].header.frame_id)
+        self.frames.append(frame)
+        self.poses.append(np.asarray(rows, np.float64).reshape(-1, 3))
+
+    def build(self) -> PoseListStream:
+        receive, stamp = self.times.arrays()
+        return PoseListStream(self.topic, receive, stamp, tuple(self.frames), tuple(self.poses))
+
+
+@dataclass(slots=True)
+class TwistBuilder:
+    """Accumulates Twist or TwistStamped messages into a :class:`TwistStream`."""
+
+    topic: str
+    stamped: bool
+    times: _Times = field(default_factory=_Times)
+    rows: list[tuple[float, float, float]] = field(default_factory=list)
+
+    def add(self, receive: int, msg: Any) -> None:
+        twist = msg.twist if self.stamped else msg
+        self.times.add(receive, stamp_ns(msg.header) if self.stamped else 0)
+        self.rows.append((twist.linear.x, twist.linear.y, twist.angular.z))
+
+    def build(self) -> TwistStream:
+        receive, stamp = self.times.arrays()
+        rows = np.asarray(self.rows, np.float64).reshape(-1, 3)
+        return TwistStream(self.topic, self.stamped, receive, stamp, rows)
+
+
+@dataclass(slots=True)
+class TfBuilder:
+    """Accumulates tf2_msgs/TFMessage transforms into a :class:`TfStream`."""
+
+    static: bool
+    times: _Times = field(default_factory=_Times)
+    parent: list[str] = field(default_factory=list)
+    child: list[str] = field(default_factory=list)
+    rows: list[tuple[float, float, float]] = field(default_factory=list)
+
+    def add(self, receive: int, msg: Any) -> None:
+        for tr in msg.transforms:
+            self.times.add(receive, stamp_ns(tr.header))
+            self.parent.append(frame_name(tr.header.frame_id))
+            self.child.append(frame_name(tr.child_frame_id))
+            t, q = tr.transform.translation, tr.transform.rotation
+            self.rows.append((t.x, t.y, float(yaw_from_quaternion(q.x, q.y, q.z, q.w))))
+
+    def build(self) -> TfStream:
+        receive, stamp = self.times.arrays()
+        rows = np.asarray(self.rows, np.float64).reshape(-1, 3)
+        return TfStream(self.static, receive, stamp, tuple(self.parent), tuple(self.child), rows)
+
+
+def grid_message(receive: int, msg: Any) -> GridMessage:
+    """Convert a nav_msgs/OccupancyGrid into a :class:`GridMessage`."""
+    info = msg.info
+    data = np.asarray(msg.data, dtype=np.int8).reshape(int(info.height), int(info.width))
+    origin = np.asarray(pose_xyyaw(info.origin), np.float64)
+    return GridMessage(
+        receive,
+        stamp_ns(msg.header),
+        frame_name(msg.header.frame_id),
+        float(info.resolution),
+        origin,
+        data,
+    )

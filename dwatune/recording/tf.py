@@ -1,0 +1,184 @@
+"""A planar tf buffer over ``/tf`` and ``/tf_static``: lookups interpolated in time, as tf2 does.
+
+Every frame has one parent. A dynamic edge is interpolated between the two transforms around the
+time asked (linear in x, y; shortest arc in yaw); outside the times it knows, it answers with the
+nearest transform when that is within ``tolerance_ns`` and raises otherwise, like tf2's lookup
+with a transform tolerance. Static edges hold at all times.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from dwatune.errors import TransformError
+from dwatune.geometry import compose, interpolate_pose, inverse
+from dwatune.recording.streams import F64, I64
+
+log = logging.getLogger(__name__)
+_IDENTITY = np.zeros(3)
+
+
+@dataclass(frozen=True, slots=True)
+class Edge:
+    """Transforms of ``child`` in ``parent`` (the child's pose in the parent), sorted by time."""
+
+    parent: str
+    child: str
+    static: bool
+    times: I64
+    poses: F64  # (N, 3)
+
+    def __post_init__(self) -> None:
+        n = self.times.shape[0]
+        if n == 0 or self.poses.shape != (n, 3):
+            msg = f"edge {self.parent}->{self.child} needs N >= 1 times and (N, 3) poses"
+            raise ValueError(msg)
+        if n > 1 and np.any(np.diff(self.times) < 0):
+            msg = f"edge {self.parent}->{self.child} times must be sorted"
+            raise ValueError(msg)
+
+    def _row(self, i: int) -> F64:
+        return np.asarray(self.poses[i], np.float64)
+
+    def at(self, t_ns: int, tolerance_ns: int) -> F64 | None:
+        """The transform at ``t_ns``, or None when ``t_ns`` is too far outside the known times."""
+        times = self.times
+        last = times.shape[0] - 1
+        if self.static:
+            return self._row(last)
+        i = int(np.searchsorted(times, t_ns, side="left"))
+        if i > last:
+            return self._row(last) if t_ns - times[last] <= tolerance_ns else None
+        if times[i] == t_ns:
+            return self._row(i)
+        if i == 0:
+            return self._row(0) if times[0] - t_ns <= tolerance_ns else None
+        ratio = (t_ns - times[i - 1]) / (times[i] - times[i - 1])
+        return interpolate_pose(self.poses[i - 1], self.poses[i], float(ratio))
+
+
+class TfBuffer:
+    """The tf tree of a recording; :meth:`lookup` answers "where is frame A in frame B at t"."""
+
+    def __init__(self, edges: Sequence[Edge], *, tolerance_ns: int = 200_000_000) -> None:
+        self._edges: dict[str, Edge] = {e.child: e for e in edges}
+        self.tolerance_ns = tolerance_ns
+
+    @classmethod
+    def from_rows(
+        cls,
+        times: I64,
+        parent: Sequence[str],
+        child: Sequence[str],
+        poses: F64,
+        static: Sequence[bool],
+        *,
+        tolerance_ns: int = 200_000_000,
+    ) -> TfBuffer:
+        """Build the tree from one row per transform (time on the replay's clock).
+
+        A child published under several parents keeps the parent it has most often (tf2 would
+        flip between them); the others are dropped with a warning.
+        """
+        groups: dict[tuple[str, str, bool], list[int]] = {}
+        for i, key in enumerate(zip(parent, child, static, strict=True)):
+            groups.setdefault(key, []).append(i)
+        counts = Counter({k: len(v) for k, v in groups.items()})
+        edges: dict[str, Edge] = {}
+        for (par, chi, stat), _ in counts.most_common():
+            if chi in edges:
+                log.warning(
+                    "tf: frame %s also has parent %s; keeping %s", chi, par, edges[chi].parent
+                )
+                continue
+            idx = np.asarray(groups[(par, chi, stat)], np.int64)
+            order = idx[np.argsort(times[idx], kind="stable")]
+            edges[chi] = Edge(par, chi, stat, times[order], poses[order])
+        return cls(list(edges.values()), tolerance_ns=tolerance_ns)
+
+    def with_defaults(self, defaults: Mapping[tuple[str, str], Sequence[float]]) -> TfBuffer:
+        """This buffer plus static ``(parent, child) -> (x, y, yaw)`` edges for absent children."""
+        edges = dict(self._edges)
+        for (par, chi), pose in defaults.items():
+            if chi not in edges:
+                edges[chi] = Edge(par, chi, True, np.zeros(1, np.int64), np.asarray([pose], float))
+        return TfBuffer(list(edges.values()), tolerance_ns=self.tolerance_ns)
+
+    def has_edge(self, parent: str, child: str) -> bool:
+        """Whether the tree has ``child`` directly under ``parent``."""
+        edge = self._edges.get(child)
+        return edge is not None and edge.parent == parent
+
+    @property
+    def parents(self) -> dict[str, str]:
+        """Each frame's parent."""
+        return {c: e.parent for c, e in self._edges.items()}
+
+    @property
+    def edges(self) -> tuple[Edge, ...]:
+        """Every edge of the tree."""
+        return tuple(self._edges.values())
+
+    def _chain(self, frame: str) -> list[str]:
+        chain = [frame]
+        while (edge := self._edges.get(chain[-1])) is not None and edge.parent not in chain:
+            chain.append(edge.parent)
+        return chain
+
+    def _in_ancestor(self, frame: str, ancestor: str, t_ns: int, ends: tuple[str, str]) -> F64:
+        pose = _IDENTITY
+        while frame != ancestor:
+            edge = self._edges[frame]
+            step = edge.at(t_ns, self.tolerance_ns)
+            if step is None:
+                lo, hi = edge.times[0] / 1e9, edge.times[-1] / 1e9
+                msg = (
+                    f"no transform from {ends[1]!r} to {ends[0]!r} at t={t_ns / 1e9:.3f} s: "
+                    f"{edge.parent!r} -> {edge.child!r} is known only from {lo:.3f} to {hi:.3f} s"
+                )
+                raise TransformError(msg)
+            pose = compose(step, pose)
+            frame = edge.parent
+        return pose
+
+    def require_connected(self, target: str, source: str) -> str:
+        """The nearest frame above both ``target`` and ``source`` in the tree.
+
+        Raises:
+            TransformError: The two frames are not connected.
+        """
+        target, source = target.lstrip("/"), source.lstrip("/")
+        up_target = self._chain(target)
+        common = next((f for f in self._chain(source) if f in up_target), None)
+        if common is None:
+            known = ", ".join(sorted(set(self._edges) | {e.parent for e in self._edges.values()}))
+            msg = (
+                f"no transform from {source!r} to {target!r}: the frames are not connected in "
+                f"the tf tree (frames: {known or 'none'}); record /tf and /tf_static, or give a "
+                "static default for the missing transform (--static-tf PARENT,CHILD,X,Y,YAW)"
+            )
+            raise TransformError(msg)
+        return common
+
+    def lookup(self, target: str, source: str, t_ns: int) -> F64:
+        """The pose of frame ``source`` in frame ``target`` at ``t_ns`` (``[x, y, yaw]``).
+
+        ``transform_points(lookup(target, source, t), p)`` moves points from source to target.
+
+        Raises:
+            TransformError: The frames are not connected, or a transform between them is not
+                known near ``t_ns``.
+        """
+        target, source = target.lstrip("/"), source.lstrip("/")
+        if target == source:
+            return _IDENTITY.copy()
+        common = self.require_connected(target, source)
+        ends = (target, source)
+        in_common_source = self._in_ancestor(source, common, t_ns, ends)
+        in_common_target = self._in_ancestor(target, common, t_ns, ends)
+        return compose(inverse(in_common_target), in_common_source)

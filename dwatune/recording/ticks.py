@@ -1,0 +1,209 @@
+"""The tick stream: a recording resampled at the controller frequency, in the odom frame.
+
+At each tick the planner sees the latest message of each input at or before the tick, as a
+controller running in move_base would; the recorded command is the one nearest in time, within
+one tick. Scans and plans are moved into the odom frame once per message, not once per tick.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from dwatune.errors import RecordingError
+from dwatune.geometry import compose, transform_points
+from dwatune.recording.streams import F64, I64, ScanStream
+from dwatune.types import Frame, Path2D, Scan
+
+if TYPE_CHECKING:
+    from dwatune.recording.load import PlanSource, Recording, Timed
+
+
+def _latest(t: I64, at: int) -> int:
+    """Index of the last time at or before ``at`` (-1 if none)."""
+    return int(np.searchsorted(t, at, side="right")) - 1
+
+
+def _span(
+    rec: Recording, plan: PlanSource, require_scans: bool, start: int | None, end: int | None
+) -> tuple[int, int]:
+    odom = rec.require_odom()
+    firsts, lasts = [int(odom.t[0])], [int(odom.t[-1])]
+    if require_scans:
+        if not rec.scans:
+            msg = f"{rec.name}: no laser scans (sensor_msgs/LaserScan); name one with --scan-topic"
+            raise RecordingError(msg)
+        firsts += [int(s.t[0]) for s in rec.scans]
+        lasts += [int(s.t[-1]) for s in rec.scans]
+    if plan == "recorded":
+        if rec.plan is None or rec.plan.t.shape[0] == 0:
+            msg = (
+                f"{rec.name}: no plan (nav_msgs/Path) recorded; "
+                "replay with --plan odom-future or name one with --plan-topic"
+            )
+            raise RecordingError(msg)
+        firsts.append(int(rec.plan.t[0]))
+    lo, hi = max(firsts), min(lasts)
+    if start is not None:
+        lo = max(lo, start)
+    if end is not None:
+        hi = min(hi, end)
+    if hi < lo:
+        msg = (
+            f"{rec.name}: the inputs never overlap in time: odometry, scans and plan are all "
+            f"present only from {lo / 1e9:.3f} s to {hi / 1e9:.3f} s"
+        )
+        raise RecordingError(msg)
+    return lo, hi
+
+
+def _scan_at(rec: Recording, timed: Timed[ScanStream], i: int) -> Scan:
+    s = timed.stream
+    t = int(timed.t[i])
+    origin = rec.tf.lookup(rec.odom_frame, s.frame_id, t)
+    ranges = s.ranges[i]
+    angles = s.angle_min[i] + s.angle_increment[i] * np.arange(ranges.shape[0])
+    valid = np.isfinite(ranges) & (ranges >= s.range_min[i]) & (ranges <= s.range_max[i])
+    r = ranges[valid].astype(np.float64)
+    local = np.stack([r * np.cos(angles[valid]), r * np.sin(angles[valid])], axis=-1)
+    return Scan(
+        topic=s.topic,
+        frame_id=s.frame_id,
+        time_ns=t,
+        origin=origin,
+        angle_min=float(s.angle_min[i]),
+        angle_increment=float(s.angle_increment[i]),
+        range_min=float(s.range_min[i]),
+        range_max=float(s.range_max[i]),
+        ranges=ranges,
+        points=transform_points(origin, local).reshape(-1, 2),
+    )
+
+
+def _in_odom(rec: Recording, frame: str, poses: F64, t: int) -> F64:
+    if not frame or frame == rec.odom_frame:
+        return poses
+    return compose(rec.tf.lookup(rec.odom_frame, frame, t), poses)
+
+
+def odom_future(pose: F64, future: F64, window_m: float, spacing_m: float = 0.025) -> F64:
+    """The path ``future`` (the recorded poses from now on) kept while inside the window.
+
+    The path starts at ``pose``, drops poses closer than ``spacing_m`` to the last kept one
+    (a robot standing still), and ends before the first pose outside the square of side
+    ``window_m`` centred on ``pose``.
+    """
+    half = window_m / 2.0
+    inside = np.all(np.abs(future[:, :2] - pose[:2]) <= half, axis=1)
+    stop = int(np.argmin(inside)) if not inside.all() else future.shape[0]
+    kept = [pose]
+    for p in future[:stop]:
+        if np.hypot(p[0] - kept[-1][0], p[1] - kept[-1][1]) >= spacing_m:
+            kept.append(p)
+    return np.asarray(kept, np.float64).reshape(-1, 3)
+
+
+def iter_ticks(
+    rec: Recording,
+    frequency: float,
+    *,
+    plan: PlanSource,
+    require_scans: bool,
+    start_ns: int | None,
+    end_ns: int | None,
+    plan_time: Literal["stamp", "tick"],
+    future_window_m: float,
+) -> Iterator[Frame]:
+    """The generator behind :meth:`Recording.ticks` (see there)."""
+    if not np.isfinite(frequency) or frequency <= 0:
+        msg = f"controller frequency must be a positive number of Hz, got {frequency}"
+        raise RecordingError(msg)
+    lo, hi = _span(rec, plan, require_scans, start_ns, end_ns)
+    _check_frames(rec, plan, require_scans)
+    period = round(1e9 / frequency)
+    return _generate(rec, lo, period, (hi - lo) // period + 1, plan, require_scans, plan_time,
+                     future_window_m)  # fmt: skip
+
+
+def _check_frames(rec: Recording, plan: PlanSource, require_scans: bool) -> None:
+    """Fail before the first tick when a frame the ticks need is not connected to odom."""
+    needed = [s.stream.frame_id for s in rec.scans] if require_scans else []
+    if plan == "recorded" and rec.plan is not None:
+        needed += [f for f in rec.plan.stream.frame_ids if f]
+    for frame in dict.fromkeys(needed):
+        rec.tf.require_connected(rec.odom_frame, frame)
+
+
+def _generate(
+    rec: Recording,
+    lo: int,
+    period: int,
+    n: int,
+    plan: PlanSource,
+    require_scans: bool,
+    plan_time: Literal["stamp", "tick"],
+    window: float,
+) -> Iterator[Frame]:
+    o = rec.require_odom()
+    scan_cache: list[tuple[int, Scan | None]] = [(-1, None) for _ in rec.scans]
+    plan_cache: tuple[int, Path2D | None] = (-1, None)
+    for k in range(n):
+        t = lo + k * period
+        i = _latest(o.t, t)
+        pose = o.stream.pose[i]
+        scans: list[Scan] = []
+        if require_scans:
+            for j, timed in enumerate(rec.scans):
+                si = _latest(timed.t, t)
+                if si < 0:
+                    continue
+                if scan_cache[j][0] != si:
+                    scan_cache[j] = (si, _scan_at(rec, timed, si))
+                cached = scan_cache[j][1]
+                if cached is not None:
+                    scans.append(cached)
+        path: Path2D | None = None
+        if plan == "recorded" and rec.plan is not None:
+            pi = _latest(rec.plan.t, t)
+            if pi >= 0 and (plan_time == "tick" or plan_cache[0] != pi):
+                p = rec.plan.stream
+                when = int(rec.plan.t[pi]) if plan_time == "stamp" else t
+                poses = _in_odom(rec, p.frame_ids[pi], p.poses[pi], when)
+                plan_cache = (pi, Path2D(poses, p.frame_ids[pi], int(rec.plan.t[pi])))
+            path = plan_cache[1] if pi >= 0 else None
+        elif plan == "odom-future":
+            path = Path2D(odom_future(pose, o.stream.pose[i + 1 :], window), rec.odom_frame, t)
+        yield Frame(
+            index=k,
+            time_ns=t,
+            pose=pose.copy(),
+            velocity=o.stream.twist[i].copy(),
+            scans=tuple(scans),
+            plan=path,
+            goal=_goal(rec, t, plan_time),
+            cmd=_nearest_cmd(rec, t, period),
+        )
+
+
+def _goal(rec: Recording, t: int, plan_time: Literal["stamp", "tick"]) -> F64 | None:
+    if rec.goal is None:
+        return None
+    gi = _latest(rec.goal.t, t)
+    if gi < 0:
+        return None
+    g = rec.goal.stream
+    when = int(rec.goal.t[gi]) if plan_time == "stamp" else t
+    return np.array(_in_odom(rec, g.frame_ids[gi], g.poses[gi], when)[0], np.float64)
+
+
+def _nearest_cmd(rec: Recording, t: int, period: int) -> F64 | None:
+    if rec.cmd is None or rec.cmd.t.shape[0] == 0:
+        return None
+    times = rec.cmd.t
+    j = int(np.searchsorted(times, t))
+    best = min((c for c in (j - 1, j) if 0 <= c < times.shape[0]), key=lambda c: abs(times[c] - t))
+    if abs(int(times[best]) - t) > period:
+        return None
+    return np.array(rec.cmd.stream.twist[best], np.float64)
