@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 
 from dwatune import __version__
-from dwatune.cli import info, make_sample
+from dwatune.cli import info, make_sample, ticks
 from dwatune.cli._common import configure_logging
 
 app = typer.Typer(
@@ -18,6 +18,7 @@ app = typer.Typer(
     add_completion=False,
 )
 app.command("info")(info.command)
+app.command("ticks")(ticks.command)
 app.command("make-sample")(make_sample.command)
 
 

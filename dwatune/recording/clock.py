@@ -48,6 +48,15 @@ class Clock:
         return np.where(stamp > 0, stamp + shift, receive + self.offset_ns).astype(np.int64)
 
 
+def median_ns(values: I64) -> int:
+    """The median of nanosecond values, exact in integers (float64 would lose the nanoseconds
+    of offsets that span decades)."""
+    ordered = np.sort(values)
+    n = ordered.shape[0]
+    lo, hi = int(ordered[(n - 1) // 2]), int(ordered[n // 2])
+    return lo + (hi - lo) // 2
+
+
 def measure_clock(
     kind: str, samples: Mapping[str, tuple[I64, I64]], preference: Sequence[str] = ()
 ) -> Clock:
@@ -67,7 +76,7 @@ def measure_clock(
     for topic, (receive, stamp) in samples.items():
         has = stamp > 0
         if has.any():
-            offsets[topic] = int(np.median(stamp[has] - receive[has]))
+            offsets[topic] = median_ns(stamp[has] - receive[has])
             counts[topic] = int(has.sum())
     reference = next((t for t in preference if t in offsets), None)
     if reference is None and offsets:

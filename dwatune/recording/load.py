@@ -79,6 +79,10 @@ class Recording:
     map: GridMessage | None
     costmaps: tuple[GridMessage, ...]
     tf: TfBuffer
+    start_ns: int
+    """The recording's first message, on the replay's clock."""
+    end_ns: int
+    """The recording's last message, on the replay's clock."""
 
     @property
     def name(self) -> str:
@@ -197,9 +201,10 @@ def open_recording(paths: Sequence[Path | str], options: ReadOptions | None = No
                 grids[topic].append(grid_message(receive, msg))
             else:
                 builders[topic].add(receive, msg)
+        span = (src.start_ns, src.end_ns)
         paths_t, fmt, topics = src.paths, src.format, src.topics
     streams = {topic: b.build() for topic, b in builders.items()}
-    return _assemble(paths_t, fmt, topics, roles, streams, grids, opts)
+    return _assemble(paths_t, fmt, topics, roles, streams, grids, opts, span)
 
 
 def _assemble(
@@ -210,6 +215,7 @@ def _assemble(
     streams: dict[str, Any],
     grids: dict[str, list[GridMessage]],
     opts: ReadOptions,
+    span: tuple[int, int],
 ) -> Recording:
     name = paths[0].name
     samples = {t: (s.receive, s.stamp) for t, s in streams.items() if t != roles.tf_static}
@@ -243,6 +249,8 @@ def _assemble(
         map=map_msgs[-1] if map_msgs else None,
         costmaps=tuple(grids.get(roles.costmap or "", [])),
         tf=tf,
+        start_ns=span[0] + (clock.offset_ns if clock.kind == "header" else 0),
+        end_ns=span[1] + (clock.offset_ns if clock.kind == "header" else 0),
     )
 
 

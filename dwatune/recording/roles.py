@@ -6,6 +6,7 @@ excluded) candidate. A user's ``--odom-topic`` and friends override the choice.
 
 from __future__ import annotations
 
+import difflib
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -160,7 +161,7 @@ def _check_override(
 ) -> str:
     meta = topics.get(topic) or topics.get("/" + topic.lstrip("/"))
     if meta is None:
-        near = [t for t in topics if topic.strip("/").split("/")[-1] in t]
+        near = difflib.get_close_matches(topic, list(topics), n=1, cutoff=0.5)
         hint = f"; did you mean {near[0]}?" if near else f"; it has {', '.join(sorted(topics))}"
         flag = "scan" if role == "scans" else role.replace("_", "-")
         msg = f"{recording}: no topic {topic} for --{flag}-topic{hint}"

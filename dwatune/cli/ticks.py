@@ -1,0 +1,109 @@
+"""``dwatune ticks REC``: the tick stream a planner would be fed, to check a recording lines up."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import pandas as pd
+import typer
+from rich.table import Table
+
+from dwatune.cli import _options as o
+from dwatune.cli._common import stdout, user_errors
+from dwatune.errors import RecordingError
+from dwatune.recording import open_recording
+from dwatune.recording.load import PlanSource
+from dwatune.recording.source import group_recordings
+from dwatune.recording.table import ticks_table
+
+
+def command(
+    ctx: typer.Context,
+    recording: o.Recordings,
+    frequency: Annotated[float, typer.Option(help="Controller frequency, Hz.")] = 20.0,
+    plan: Annotated[
+        str, typer.Option(help="'recorded', 'odom-future' (the path driven) or 'none'.")
+    ] = "recorded",
+    from_s: Annotated[
+        float | None, typer.Option("--from", help="Start, seconds after the recording's start.")
+    ] = None,
+    to_s: Annotated[
+        float | None, typer.Option("--to", help="End, seconds after the recording's start.")
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Write every tick to this .parquet or .csv file.")
+    ] = None,
+    rows: Annotated[int, typer.Option(help="How many ticks to print.")] = 10,
+    no_scans: Annotated[bool, typer.Option("--no-scans", help="Do not require scans.")] = False,
+    distro: o.Distro = None,
+    clock: o.ClockOpt = "header",
+    odom_topic: o.OdomTopic = None,
+    scan_topic: o.ScanTopic = None,
+    plan_topic: o.PlanTopic = None,
+    cmd_topic: o.CmdTopic = None,
+    goal_topic: o.GoalTopic = None,
+    static_tf: o.StaticTf = None,
+    tf_tolerance: o.TfTolerance = 0.2,
+) -> None:
+    """Resample a recording at the controller frequency and show what each tick holds."""
+    with user_errors(ctx):
+        if plan not in ("recorded", "odom-future", "none"):
+            msg = f"--plan {plan!r}: expected 'recorded', 'odom-future' or 'none'"
+            raise RecordingError(msg)
+        if out is not None and out.suffix not in (".parquet", ".csv"):
+            msg = f"--out {out}: expected a .parquet or .csv file name"
+            raise RecordingError(msg)
+        groups = group_recordings(recording)
+        if len(groups) != 1:
+            msg = f"ticks reads one recording at a time, got {len(groups)}"
+            raise RecordingError(msg)
+        overrides = o.topic_overrides(odom_topic, scan_topic, plan_topic, cmd_topic, goal_topic)
+        options = o.read_options(
+            distro=distro,
+            clock=clock,
+            overrides=overrides,
+            static_tf=static_tf,
+            tf_tolerance=tf_tolerance,
+        )
+        rec = open_recording(groups[0], options)
+        origin = rec.start_ns
+        plan_source: PlanSource = plan  # type: ignore[assignment]
+        frames = rec.ticks(
+            frequency,
+            plan=plan_source,
+            require_scans=not no_scans,
+            start_ns=None if from_s is None else origin + round(from_s * 1e9),
+            end_ns=None if to_s is None else origin + round(to_s * 1e9),
+        )
+        table = ticks_table(frames, origin)
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if out.suffix == ".csv":
+            table.to_csv(out, index=False)
+        else:
+            table.to_parquet(out, index=False)
+    _print(rec.name, table, rows, out)
+
+
+def _print(name: str, table: pd.DataFrame, rows: int, out: Path | None) -> None:
+    span = f"{table.t_s.iloc[0]:.3f} to {table.t_s.iloc[-1]:.3f} s" if len(table) else "empty"
+    with_cmd = int(table.cmd_vx.notna().sum())
+    stdout.print(
+        f"[bold]{name}[/bold]: {len(table)} ticks, {span}, {with_cmd} with a recorded command"
+    )
+    view = Table(show_edge=False, pad_edge=False)
+    shown = ["t_s", "x", "y", "yaw", "vx", "vy", "omega", "cmd_vx", "cmd_omega", "scan_points",
+             "plan_points"]  # fmt: skip
+    for col in shown:
+        view.add_column(col, justify="right")
+    head = table.head(rows)
+    cells = [
+        head[c].map(str) if head[c].dtype.kind == "i" else head[c].map("{:.3f}".format)
+        for c in shown
+    ]
+    for row in zip(*cells, strict=True):
+        view.add_row(*row)
+    stdout.print(view)
+    if out is not None:
+        stdout.print(f"wrote {out}")

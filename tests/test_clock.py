@@ -1,0 +1,52 @@
+import numpy as np
+import pytest
+
+from dwatune.errors import RecordingError
+from dwatune.recording.clock import measure_clock
+
+S = 1_000_000_000
+DECADES = 50 * 365 * 86400 * S  # wall-clock receive times vs simulation-time stamps
+
+
+def arr(*v):
+    return np.asarray(v, np.int64)
+
+
+def test_unstamped_messages_move_onto_header_time():
+    odom_receive = arr(DECADES + 10 * S, DECADES + 11 * S, DECADES + 12 * S)
+    odom_stamp = arr(10 * S - 5, 11 * S - 5, 12 * S - 5)  # 5 ns latency
+    clock = measure_clock("header", {"/odom": (odom_receive, odom_stamp)}, ["/odom"])
+    assert clock.reference == "/odom"
+    assert clock.offset_ns == -DECADES - 5
+    cmd = clock.times("/cmd_vel", arr(DECADES + 11 * S), arr(0))
+    assert cmd.tolist() == [11 * S - 5]
+    assert clock.times("/odom", odom_receive, odom_stamp).tolist() == odom_stamp.tolist()
+
+
+def test_topic_on_another_time_base_is_shifted_onto_the_reference():
+    receive = arr(100 * S, 101 * S)
+    samples = {
+        "/odom": (receive, receive - S // 100),  # same base as receive
+        "/plan": (receive, arr(3 * S, 4 * S)),  # simulation time
+    }
+    clock = measure_clock("header", samples, ["/odom"])
+    assert set(clock.shifts_ns) == {"/plan"}
+    assert (
+        clock.times("/plan", receive, arr(3 * S, 4 * S)).tolist() == (receive - S // 100).tolist()
+    )
+
+
+def test_receive_clock_ignores_stamps():
+    clock = measure_clock("receive", {"/odom": (arr(5, 6), arr(1, 2))}, ["/odom"])
+    assert clock.times("/odom", arr(5, 6), arr(1, 2)).tolist() == [5, 6]
+
+
+def test_no_stamps_at_all_is_receive_time():
+    clock = measure_clock("header", {"/cmd": (arr(5, 6), arr(0, 0))})
+    assert clock.reference is None
+    assert clock.times("/cmd", arr(5, 6), arr(0, 0)).tolist() == [5, 6]
+
+
+def test_unknown_clock_is_a_user_error():
+    with pytest.raises(RecordingError, match="unknown clock 'wall'"):
+        measure_clock("wall", {})
