@@ -44,6 +44,13 @@ _READ_ERRORS = (
     EOFError,
     UnicodeDecodeError,
 )
+_REPAIR: dict[str, str] = {
+    "ros1-bag": "if the recording was cut short, `rosbag reindex` may repair it",
+    "ros2-sqlite3": "if the recording was cut short, `ros2 bag reindex` may repair it",
+    "ros2-mcap": "if the recording was cut short, `mcap recover` may repair it",
+    "mcap-ros2": "if the recording was cut short, `mcap recover` may repair it",
+    "mcap-ros1": "if the recording was cut short, `mcap recover` may repair it",
+}
 _MCAP_MAGIC = b"\x89MCAP0\r\n"
 _BAG_MAGIC = b"#ROSBAG V2.0\n"
 
@@ -108,7 +115,7 @@ class Source:
                 for _, channel, message in self._mcap.iter_messages(topics=wanted):
                     yield channel.topic, message.log_time, message.data
         except _READ_ERRORS as err:
-            msg = f"{self.name}: cannot read past a damaged part ({err}); is the file truncated?"
+            msg = f"{self.name}: cannot read past a damaged part ({err}); {_REPAIR[self.format]}"
             raise RecordingError(msg) from err
 
     def decode(self, topic: str, data: bytes | memoryview) -> Any:
@@ -209,7 +216,7 @@ def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
         return _open_rosbags(paths, fmt, fallback, stack)
     except _READ_ERRORS as err:
         stack.close()
-        msg = f"{paths[0]}: cannot open as {fmt}: {err}"
+        msg = f"{paths[0]}: cannot open as {fmt}: {err}; {_REPAIR[fmt]}"
         raise RecordingError(msg) from err
     except FileNotFoundError as err:
         stack.close()
@@ -220,14 +227,15 @@ def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
         raise
 
 
-def _merged_store(own: Typestore, fallback: Typestore) -> tuple[Typestore, str]:
-    """Return a typestore with ``own``'s definitions and ``fallback``'s for the types it lacks."""
+def _merged_store(own: Typestore | None, fallback: Typestore) -> tuple[Typestore, str]:
+    """A typestore with ``own``'s definitions and ``fallback``'s for the types it lacks, and
+    where its definitions came from."""
     store = get_typestore(Stores.EMPTY)
-    if own.fielddefs:
+    if own is not None:
         store.register(dict(own.fielddefs))
     missing = {k: v for k, v in fallback.fielddefs.items() if k not in store.fielddefs}
     store.register(missing)
-    return store, "recording" if own.fielddefs else "distro"
+    return store, "distro" if own is None else "recording"
 
 
 def _topic_table(
@@ -251,7 +259,7 @@ def _open_rosbags(
     reader = AnyReader(list(paths), default_typestore=fallback)
     stack.enter_context(reader)
     own = reader.typestore if any(c.msgdef.data for c in reader.connections) else None
-    store, origin = _merged_store(own or get_typestore(Stores.EMPTY), fallback)
+    store, origin = _merged_store(own, fallback)
     connections: dict[str, list[Connection]] = {}
     for conn in reader.connections:
         connections.setdefault(conn.topic, []).append(conn)
@@ -282,7 +290,7 @@ def _open_mcap_ros1(
         mcap = make_reader(handle)
         summary = mcap.get_summary()
     except (McapError, struct.error, ValueError) as err:
-        msg = f"{paths[0]}: cannot read the MCAP summary ({err}); is the file truncated?"
+        msg = f"{paths[0]}: cannot read the MCAP summary ({err}); {_REPAIR['mcap-ros1']}"
         raise RecordingError(msg) from err
     if summary is None:
         msg = f"{paths[0]}: MCAP file has no summary section; re-index it with `mcap recover`"
@@ -294,7 +302,7 @@ def _open_mcap_ros1(
             own.update(get_types_from_msg(schema.data.decode(), name))
     own_store = get_typestore(Stores.EMPTY)
     own_store.register(own)
-    store, origin = _merged_store(own_store, fallback)
+    store, origin = _merged_store(own_store if own else None, fallback)
     counts = summary.statistics.channel_message_counts if summary.statistics else {}
     entries = []
     for cid, channel in summary.channels.items():

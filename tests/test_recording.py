@@ -1,0 +1,157 @@
+"""Reading real recordings of every format: roles, counts, and the tick stream's values."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dwatune.errors import RecordingError, TransformError
+from dwatune.geometry import compose, inverse
+from dwatune.recording import ReadOptions, describe, open_recording
+from tests import scenario
+from tests.scenario import DELTA, T0, S
+
+
+def test_roles_counts_and_format(recording, fmt):
+    rec = open_recording([recording])
+    assert rec.format == {"ros1": "ros1-bag", "mcap": "mcap-ros2"}.get(fmt, fmt)
+    r = rec.roles
+    assert (r.odom, r.scans, r.plan, r.cmd, r.goal) == (
+        "/odom", ("/scan",), "/plan", "/cmd_vel", "/move_base_simple/goal"
+    )  # fmt: skip
+    assert (r.tf, r.tf_static) == ("/tf", "/tf_static")
+    assert rec.require_odom().t.shape == (31,)
+    assert rec.scans[0].t.shape == (16,)
+    assert rec.plan is not None
+    assert rec.plan.t.shape == (2,)
+    assert rec.cmd is not None
+    assert not rec.cmd.stream.stamped
+    assert rec.clock.reference == "/odom"
+    assert rec.clock.offset_ns == -DELTA
+    assert (rec.odom_frame, rec.base_frame) == ("odom", "base_link")
+
+
+def test_tick_values_match_hand_computation(recording):
+    rec = open_recording([recording])
+    frames = list(rec.ticks(10.0))
+    # odometry, scans and plan all exist from the first plan at 0.5 s to the last scan at 3.0 s
+    assert frames[0].time_ns == T0 + S // 2
+    assert frames[-1].time_ns == T0 + 3 * S
+    assert len(frames) == 26
+    for f in frames:
+        t = (f.time_ns - T0) / S
+        assert f.pose == pytest.approx([scenario.odom_x(t), 0.0, 0.0], abs=1e-9)
+        assert f.velocity == pytest.approx([1.0, 0.0, 0.0])
+        # the unstamped command received 30 ms after tick k lines up with tick k
+        k = round(t * 10)
+        assert f.cmd is not None
+        assert f.cmd == pytest.approx(scenario.cmd_value(k))
+        # latest scan (5 Hz): laser 0.2 m ahead facing back; beam -90 deg at 1 m, 0 deg at 2 m
+        scan = f.scans[0]
+        ts = (scan.time_ns - T0) / S
+        assert ts == pytest.approx(math.floor(t * 5 + 1e-9) / 5)
+        xb = scenario.odom_x(ts)
+        assert scan.origin == pytest.approx([xb + 0.2, 0.0, -math.pi], abs=1e-9) or (
+            scan.origin == pytest.approx([xb + 0.2, 0.0, math.pi], abs=1e-9)
+        )
+        assert scan.points == pytest.approx(np.array([[xb + 0.2, 1.0], [xb - 1.8, 0.0]]), abs=1e-6)
+
+
+def _plan_in_odom(t_rel):
+    """The plan's poses in odom, moved with map -> odom at t_rel, by hand."""
+    mx, my, myaw = scenario.map_odom(t_rel)
+    c, s = math.cos(-myaw), math.sin(-myaw)
+    out = []
+    for x, y, yaw in scenario.PLAN_POSES:
+        dx, dy = x - mx, y - my
+        out.append([c * dx - s * dy, s * dx + c * dy, yaw - myaw])
+    return np.array(out)
+
+
+def test_plan_moves_from_map_to_odom_through_moving_transform(recording):
+    rec = open_recording([recording])
+    frames = {round((f.time_ns - T0) / S * 10): f for f in rec.ticks(10.0)}
+    for k in (5, 9, 14):  # first plan at 0.5 s
+        assert frames[k].plan is not None
+        assert frames[k].plan.poses == pytest.approx(_plan_in_odom(0.5), abs=1e-9)
+        assert frames[k].plan.source_frame == "map"
+    assert frames[20].plan.poses == pytest.approx(_plan_in_odom(1.5), abs=1e-9)
+    # "tick": the transform at the tick instead, as move_base's plan transform does
+    tick = {round((f.time_ns - T0) / S * 10): f for f in rec.ticks(10.0, plan_time="tick")}
+    assert tick[9].plan.poses == pytest.approx(_plan_in_odom(0.9), abs=1e-9)
+    goal = tick[9].goal
+    want = compose(inverse(scenario.map_odom(0.9)), scenario.GOAL)
+    assert goal == pytest.approx(want, abs=1e-9)
+
+
+def test_receive_clock_keeps_receive_times(recording):
+    rec = open_recording([recording], ReadOptions(clock="receive"))
+    frames = list(rec.ticks(10.0))
+    assert frames[0].time_ns == DELTA + T0 + S // 2
+    assert frames[3].cmd == pytest.approx(scenario.cmd_value(8))
+
+
+def test_odom_future_substitute(tmp_path, fmt):
+    path = scenario.write(tmp_path / f"noplan{scenario.SUFFIX[fmt]}", fmt, with_plan=False)
+    rec = open_recording([path])
+    with pytest.raises(RecordingError, match=r"no plan.*--plan odom-future"):
+        next(rec.ticks(10.0))
+    frames = list(rec.ticks(10.0, plan="odom-future", future_window_m=1.0))
+    assert frames[0].time_ns == T0  # no plan to wait for
+    first = frames[0].plan
+    assert first is not None
+    # the path driven from the tick on, kept while within 0.5 m of the robot along x
+    assert first.poses[:, 0] == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
+    assert first.source_frame == "odom"
+    last = frames[-1].plan
+    assert last is not None
+    assert last.poses.shape == (1, 3)
+
+
+def test_missing_laser_transform_names_both_frames_or_uses_default(tmp_path):
+    path = scenario.write(tmp_path / "nolaser.bag", "ros1", with_laser_tf=False)
+    rec = open_recording([path])
+    with pytest.raises(TransformError, match=r"from 'laser' to 'odom'.*--static-tf"):
+        next(rec.ticks(10.0))
+    rec = open_recording([path], ReadOptions(static_tf={("base_link", "laser"): scenario.LASER}))
+    assert next(rec.ticks(10.0)).scans[0].points.shape == (2, 2)
+
+
+def test_no_odometry_is_a_clear_error(tmp_path):
+    path = scenario.write(tmp_path / "noodom.mcap", "mcap", with_odom=False)
+    rec = open_recording([path])
+    with pytest.raises(RecordingError, match=r"noodom.mcap: no odometry.*--odom-topic"):
+        next(rec.ticks(10.0))
+
+
+@pytest.mark.parametrize("fmt2", ["ros2-sqlite3", "ros2-mcap"])
+def test_custom_types_without_definitions_are_reported_and_skipped(tmp_path, fmt2):
+    path = scenario.write(tmp_path / "bare", fmt2, custom_topic=True, with_definitions=False)
+    info = describe([path])
+    bump = next(t for t in info.topics if t.name == "/bump")
+    assert not bump.decodes
+    assert "no definition" in (bump.why_not or "")
+    assert info.definitions == "distro"
+    odom = next(t for t in info.topics if t.name == "/odom")
+    assert odom.decodes
+    assert odom.roles == ["odom"]
+    rec = open_recording([path])
+    assert len(list(rec.ticks(10.0))) == 26
+
+
+def test_split_bags_read_as_one_recording(tmp_path):
+    from dwatune.recording.source import group_recordings
+    from dwatune.recording.writer import RecordingWriter
+
+    first, second = tmp_path / "run_0.bag", tmp_path / "run_1.bag"
+    for path, ks in ((first, range(0, 5)), (second, range(5, 10))):
+        with RecordingWriter(path, "ros1") as w:
+            for k in ks:
+                w.odometry("/odom", DELTA + k * S, stamp_ns=k * S, frame_id="odom",
+                           child_frame_id="base_link", pose=(k, 0, 0), twist=(1, 0, 0))  # fmt: skip
+    groups = group_recordings([second, first, tmp_path / "other.bag"])
+    assert groups == [(first, second), (tmp_path / "other.bag",)]
+    rec = open_recording(groups[0])
+    assert rec.require_odom().stream.pose[:, 0].tolist() == list(range(10))
+    frames = list(rec.ticks(1.0, plan="none", require_scans=False))
+    assert [f.pose[0] for f in frames] == list(range(10))
