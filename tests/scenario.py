@@ -108,6 +108,7 @@ def write(
     return path
 
 
+# A ROS 2 bag is a folder; the others are files.
 SUFFIX = {
     "ros1": ".bag",
     "mcap": ".mcap",

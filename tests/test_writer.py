@@ -18,17 +18,10 @@ from rosbags.typesys import Stores, get_typestore
 from dwatune.errors import RecordingError
 from dwatune.geometry import yaw_from_quaternion
 from dwatune.recording.writer import FORMATS, RecordingWriter
+from tests.scenario import SUFFIX
 
 S = 1_000_000_000
 T0 = 1_700_000_000 * S
-# A ROS 2 bag is a folder; the others are files.
-SUFFIX = {
-    "ros1": ".bag",
-    "mcap": ".mcap",
-    "mcap-ros1": ".mcap",
-    "ros2-mcap": "",
-    "ros2-sqlite3": "",
-}
 RANGES = np.array([0.5, 1.25, np.inf, 9.75], dtype=np.float32)
 GRID = np.array([[0, 100, -1], [0, 0, 100]], dtype=np.int8)
 PLAN = np.array([[0.0, 0.0, 0.0], [0.1, 0.05, 0.3], [0.2, 0.1, -2.5]])
