@@ -53,11 +53,14 @@ def transform_points(pose: ArrayLike, points: ArrayLike) -> FloatArray:
     return np.stack([x, y], axis=-1)
 
 
-def interpolate_pose(a: ArrayLike, b: ArrayLike, ratio: float) -> FloatArray:
-    """Return the pose ``ratio`` of the way from ``a`` to ``b`` (linear x, y; shortest-arc yaw)."""
+def interpolate_pose(a: ArrayLike, b: ArrayLike, ratio: ArrayLike) -> FloatArray:
+    """Return the pose ``ratio`` of the way from ``a`` to ``b`` (linear x, y; shortest-arc yaw).
+
+    ``ratio`` is a scalar or broadcasts against the poses' leading axes (shape (N,) for N poses).
+    """
     pa = np.asarray(a, dtype=np.float64)
     pb = np.asarray(b, dtype=np.float64)
-    xy = pa[..., :2] + ratio * (pb[..., :2] - pa[..., :2])
-    dyaw = wrap_angle(pb[..., 2] - pa[..., 2])
-    yaw = wrap_angle(pa[..., 2] + ratio * dyaw)
+    r = np.asarray(ratio, dtype=np.float64)
+    xy = pa[..., :2] + r[..., None] * (pb[..., :2] - pa[..., :2])
+    yaw = wrap_angle(pa[..., 2] + r * wrap_angle(pb[..., 2] - pa[..., 2]))
     return np.concatenate([xy, yaw[..., None]], axis=-1)

@@ -54,6 +54,7 @@ def write(
     with_laser_tf: bool = True,
     custom_topic: bool = False,
     with_definitions: bool = True,
+    tf_until_s: float = DURATION_S,
 ) -> Path:
     """Write the scenario to ``path`` in ``fmt`` (a RecordingWriter format); return the path."""
     with RecordingWriter(path, fmt, with_definitions=with_definitions) as w:  # type: ignore[arg-type]
@@ -72,14 +73,15 @@ def write(
                     pose=(odom_x(t), 0.0, 0.0),
                     twist=(1.0, 0.0, 0.0),
                 )
-            w.tf(
-                "/tf",
-                DELTA + ns(t),
-                [
-                    (ns(t), "map", "odom", map_odom(t)),
-                    (ns(t), "odom", "base_link", (odom_x(t), 0.0, 0.0)),
-                ],
-            )
+            if t <= tf_until_s + 1e-9:
+                w.tf(
+                    "/tf",
+                    DELTA + ns(t),
+                    [
+                        (ns(t), "map", "odom", map_odom(t)),
+                        (ns(t), "odom", "base_link", (odom_x(t), 0.0, 0.0)),
+                    ],
+                )
             w.twist("/cmd_vel", DELTA + ns(t + CMD_LAG), cmd_value(k))
             if k % 2 == 0:
                 w.laser_scan(

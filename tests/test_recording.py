@@ -155,3 +155,13 @@ def test_split_bags_read_as_one_recording(tmp_path):
     assert rec.require_odom().stream.pose[:, 0].tolist() == list(range(10))
     frames = list(rec.ticks(1.0, plan="none", require_scans=False))
     assert [f.pose[0] for f in frames] == list(range(10))
+
+
+def test_transform_lost_part_way_stops_at_that_tick(tmp_path):
+    path = scenario.write(tmp_path / "tfgap.mcap", "mcap", tf_until_s=1.5)
+    rec = open_recording([path], ReadOptions(tf_tolerance_s=0.1))
+    seen = []
+    with pytest.raises(TransformError, match=r"'laser'.*'odom' at t=1001.800 s.*known only from 1000.000 to 1001.500"):
+        seen.extend(f.time_ns for f in rec.ticks(10.0))
+    # ticks up to 1.7 s use the scan at 1.6 s, within the 0.1 s tolerance of the last transform
+    assert seen[-1] == T0 + int(1.7 * S)

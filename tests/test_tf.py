@@ -109,3 +109,21 @@ def test_interpolation_matches_reference(samples, frac):
     got = tf.lookup("a", "b", t)
     assert np.allclose(got[:2], want[:2], atol=1e-9)
     assert se2.angle_diff(got[2], want[2]) < 1e-9
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.integers(-S, 3 * S), min_size=1, max_size=40))
+def test_lookup_many_matches_scalar_lookup(times):
+    tf = tree()
+    t = np.asarray(times, np.int64)
+    for target, source in (("map", "laser"), ("laser", "odom"), ("base_link", "map")):
+        poses, ok = tf.lookup_many(target, source, t)
+        for i, ti in enumerate(times):
+            try:
+                want = tf.lookup(target, source, ti)
+            except TransformError:
+                assert not ok[i]
+                continue
+            assert ok[i]
+            assert np.allclose(poses[i, :2], want[:2], atol=1e-9)
+            assert se2.angle_diff(poses[i, 2], want[2]) < 1e-9

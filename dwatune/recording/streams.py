@@ -161,6 +161,19 @@ class GridMessage:
     data: NDArray[np.int8]
 
 
+def _xyq(pose: Any) -> tuple[float, float, float, float, float, float]:
+    """``(x, y, qx, qy, qz, qw)`` of a geometry_msgs/Pose; yaw is computed later, in bulk."""
+    p, q = pose.position, pose.orientation
+    return (p.x, p.y, q.x, q.y, q.z, q.w)
+
+
+def _to_xyyaw(xyq: F64) -> F64:
+    """(N, 6) ``[x, y, qx, qy, qz, qw]`` rows to (N, 3) ``[x, y, yaw]``."""
+    q = xyq[:, 2:6]
+    yaw = yaw_from_quaternion(q[:, 0], q[:, 1], q[:, 2], q[:, 3])
+    return np.column_stack([xyq[:, 0], xyq[:, 1], yaw]).reshape(-1, 3)
+
+
 @dataclass(slots=True)
 class _Times:
     receive: list[int] = field(default_factory=list)
@@ -180,20 +193,34 @@ class OdomBuilder:
 
     topic: str
     times: _Times = field(default_factory=_Times)
-    rows: list[tuple[float, ...]] = field(default_factory=list)
+    rows: list[Any] = field(default_factory=list)
     frames: tuple[str, str] = ("", "")
 
     def add(self, receive: int, msg: Any) -> None:
-        if not self.rows:
-            self.frames = (frame_name(msg.header.frame_id), frame_name(msg.child_frame_id))
-        self.times.add(receive, stamp_ns(msg.header))
+        """Add a decoded message."""
         lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-        self.rows.append((*pose_xyyaw(msg.pose.pose), lin.x, lin.y, ang.z))
+        self.add_fields(
+            receive,
+            stamp_ns(msg.header),
+            msg.header.frame_id,
+            msg.child_frame_id,
+            _xyq(msg.pose.pose),
+            (lin.x, lin.y, ang.z),
+        )
+
+    def add_fields(
+        self, receive: int, stamp: int, frame_id: str, child: str, xyq: Any, twist: Any
+    ) -> None:
+        """Add one message given as its fields (see :mod:`dwatune.recording.fastdecode`)."""
+        if not self.rows:
+            self.frames = (frame_name(frame_id), frame_name(child))
+        self.times.add(receive, stamp)
+        self.rows.append((*xyq, *twist))
 
     def build(self) -> OdomStream:
         receive, stamp = self.times.arrays()
-        rows = np.asarray(self.rows, np.float64).reshape(-1, 6)
-        return OdomStream(self.topic, *self.frames, receive, stamp, rows[:, :3], rows[:, 3:])
+        rows = np.asarray(self.rows, np.float64).reshape(-1, 9)
+        return OdomStream(self.topic, *self.frames, receive, stamp, _to_xyyaw(rows), rows[:, 6:])
 
 
 @dataclass(slots=True)
@@ -207,11 +234,36 @@ class ScanBuilder:
     frame_id: str = ""
 
     def add(self, receive: int, msg: Any) -> None:
+        """Add a decoded message."""
+        self.add_fields(
+            receive,
+            stamp_ns(msg.header),
+            msg.header.frame_id,
+            msg.angle_min,
+            msg.angle_increment,
+            msg.range_min,
+            msg.range_max,
+            msg.ranges,
+        )
+
+    def add_fields(
+        self,
+        receive: int,
+        stamp: int,
+        frame_id: str,
+        angle_min: float,
+        angle_increment: float,
+        range_min: float,
+        range_max: float,
+        ranges: F32,
+    ) -> None:
+        """Add one message given as its fields."""
         if not self.ranges:
-            self.frame_id = frame_name(msg.header.frame_id)
-        self.times.add(receive, stamp_ns(msg.header))
-        self.scalars.append((msg.angle_min, msg.angle_increment, msg.range_min, msg.range_max))
-        self.ranges.append(np.asarray(msg.ranges, dtype=np.float32))
+            self.frame_id = frame_name(frame_id)
+        self.times.add(receive, stamp)
+        self.scalars.append((angle_min, angle_increment, range_min, range_max))
+        # A copy: a view would keep the message's whole (decompressed chunk) buffer alive.
+        self.ranges.append(np.array(ranges, dtype=np.float32))
 
     def build(self) -> ScanStream:
         receive, stamp = self.times.arrays()
@@ -233,20 +285,29 @@ class PathBuilder:
     poses: list[F64] = field(default_factory=list)
 
     def add(self, receive: int, msg: Any) -> None:
-        self.times.add(receive, stamp_ns(msg.header))
-        frame = frame_name(msg.header.frame_id)
+        """Add a decoded message."""
         if self.single:
-            rows = [pose_xyyaw(msg.pose)]
+            rows, first = [_xyq(msg.pose)], ""
         else:
-            rows = [pose_xyyaw(p.pose) for p in msg.poses]
-            if not frame and msg.poses:
-                frame = frame_name(msg.poses[0].header.frame_id)
-        self.frames.append(frame)
-        self.poses.append(np.asarray(rows, np.float64).reshape(-1, 3))
+            rows = [_xyq(p.pose) for p in msg.poses]
+            first = msg.poses[0].header.frame_id if msg.poses else ""
+        xyq = np.asarray(rows, np.float64).reshape(-1, 6)
+        self.add_fields(receive, stamp_ns(msg.header), msg.header.frame_id, first, xyq)
+
+    def add_fields(
+        self, receive: int, stamp: int, frame_id: str, first_pose_frame: str, xyq: F64
+    ) -> None:
+        """Add one message given as its fields; a path without a frame takes its first pose's."""
+        self.times.add(receive, stamp)
+        self.frames.append(frame_name(frame_id or first_pose_frame))
+        self.poses.append(xyq)
 
     def build(self) -> PoseListStream:
         receive, stamp = self.times.arrays()
-        return PoseListStream(self.topic, receive, stamp, tuple(self.frames), tuple(self.poses))
+        sizes = [p.shape[0] for p in self.poses]
+        flat = _to_xyyaw(np.concatenate(self.poses)) if self.poses else np.zeros((0, 3))
+        poses = tuple(np.split(flat, np.cumsum(sizes)[:-1])) if self.poses else ()
+        return PoseListStream(self.topic, receive, stamp, tuple(self.frames), poses)
 
 
 @dataclass(slots=True)
@@ -259,6 +320,7 @@ class TwistBuilder:
     rows: list[tuple[float, float, float]] = field(default_factory=list)
 
     def add(self, receive: int, msg: Any) -> None:
+        """Add a decoded message."""
         twist = msg.twist if self.stamped else msg
         self.times.add(receive, stamp_ns(msg.header) if self.stamped else 0)
         self.rows.append((twist.linear.x, twist.linear.y, twist.angular.z))
@@ -274,23 +336,50 @@ class TfBuilder:
     """Accumulates tf2_msgs/TFMessage transforms into a :class:`TfStream`."""
 
     static: bool
-    times: _Times = field(default_factory=_Times)
+    receive: list[I64] = field(default_factory=list)
+    stamps: list[I64] = field(default_factory=list)
     parent: list[str] = field(default_factory=list)
     child: list[str] = field(default_factory=list)
-    rows: list[tuple[float, float, float]] = field(default_factory=list)
+    rows: list[F64] = field(default_factory=list)
 
     def add(self, receive: int, msg: Any) -> None:
-        for tr in msg.transforms:
-            self.times.add(receive, stamp_ns(tr.header))
-            self.parent.append(frame_name(tr.header.frame_id))
-            self.child.append(frame_name(tr.child_frame_id))
-            t, q = tr.transform.translation, tr.transform.rotation
-            self.rows.append((t.x, t.y, float(yaw_from_quaternion(q.x, q.y, q.z, q.w))))
+        """Add a decoded message."""
+        trs = msg.transforms
+        stamps = np.asarray([stamp_ns(tr.header) for tr in trs], np.int64)
+        parents = [tr.header.frame_id for tr in trs]
+        children = [tr.child_frame_id for tr in trs]
+        xyq = np.asarray(
+            [
+                (t.x, t.y, q.x, q.y, q.z, q.w)
+                for t, q in ((tr.transform.translation, tr.transform.rotation) for tr in trs)
+            ],
+            np.float64,
+        ).reshape(-1, 6)
+        self.add_fields(receive, stamps, parents, children, xyq)
+
+    def add_fields(
+        self, receive: int, stamps: I64, parents: list[str], children: list[str], xyq: F64
+    ) -> None:
+        """Add one message given as its fields: one entry per transform."""
+        self.receive.append(np.full(stamps.shape[0], receive, np.int64))
+        self.stamps.append(stamps)
+        self.parent += [frame_name(p) for p in parents]
+        self.child += [frame_name(c) for c in children]
+        self.rows.append(xyq)
 
     def build(self) -> TfStream:
-        receive, stamp = self.times.arrays()
-        rows = np.asarray(self.rows, np.float64).reshape(-1, 3)
-        return TfStream(self.static, receive, stamp, tuple(self.parent), tuple(self.child), rows)
+        if not self.rows:
+            empty = np.zeros(0, np.int64)
+            return TfStream(self.static, empty, empty, (), (), np.zeros((0, 3)))
+        xyq = np.concatenate(self.rows)
+        return TfStream(
+            self.static,
+            np.concatenate(self.receive),
+            np.concatenate(self.stamps),
+            tuple(self.parent),
+            tuple(self.child),
+            _to_xyyaw(xyq),
+        )
 
 
 def grid_message(receive: int, msg: Any) -> GridMessage:

@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from dwatune.errors import TransformError
 from dwatune.geometry import compose, interpolate_pose, inverse
@@ -41,6 +42,23 @@ class Edge:
         if n > 1 and np.any(np.diff(self.times) < 0):
             msg = f"edge {self.parent}->{self.child} times must be sorted"
             raise ValueError(msg)
+
+    def at_many(self, t_ns: I64, tolerance_ns: int) -> tuple[F64, NDArray[np.bool_]]:
+        """:meth:`at` for many times: the transforms (N, 3) and which of them are known."""
+        times = self.times
+        last = times.shape[0] - 1
+        if self.static:
+            return np.broadcast_to(self.poses[-1], (t_ns.shape[0], 3)).copy(), np.ones_like(
+                t_ns, dtype=bool
+            )
+        hi = np.clip(np.searchsorted(times, t_ns, side="left"), 0, last)
+        lo = np.clip(hi - 1, 0, last)
+        span = (times[hi] - times[lo]).astype(np.float64)
+        ratio = np.where(span > 0, (t_ns - times[lo]) / np.where(span > 0, span, 1.0), 0.0)
+        ratio = np.clip(ratio, 0.0, 1.0)
+        poses = interpolate_pose(self.poses[lo], self.poses[hi], ratio)
+        ok = (t_ns >= times[0] - tolerance_ns) & (t_ns <= times[last] + tolerance_ns)
+        return poses, ok
 
     def _row(self, i: int) -> F64:
         return np.asarray(self.poses[i], np.float64)
@@ -164,6 +182,36 @@ class TfBuffer:
             )
             raise TransformError(msg)
         return common
+
+    def lookup_many(self, target: str, source: str, t_ns: I64) -> tuple[F64, NDArray[np.bool_]]:
+        """:meth:`lookup` at many times at once: poses (N, 3) and which are known.
+
+        Rows that are not known hold interpolated garbage; :meth:`lookup` at such a time
+        raises the error that explains why.
+
+        Raises:
+            TransformError: The frames are not connected.
+        """
+        target, source = target.lstrip("/"), source.lstrip("/")
+        n = t_ns.shape[0]
+        if target == source:
+            return np.zeros((n, 3)), np.ones(n, dtype=bool)
+        common = self.require_connected(target, source)
+        ok = np.ones(n, dtype=bool)
+
+        def in_common(frame: str) -> F64:
+            nonlocal ok
+            pose = np.zeros((n, 3))
+            while frame != common:
+                edge = self._edges[frame]
+                step, known = edge.at_many(t_ns, self.tolerance_ns)
+                ok &= known
+                pose = compose(step, pose)
+                frame = edge.parent
+            return pose
+
+        source_pose, target_pose = in_common(source), in_common(target)
+        return compose(inverse(target_pose), source_pose), ok
 
     def lookup(self, target: str, source: str, t_ns: int) -> F64:
         """The pose of frame ``source`` in frame ``target`` at ``t_ns`` (``[x, y, yaw]``).

@@ -7,13 +7,16 @@ one tick. Scans and plans are moved into the odom frame once per message, not on
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from dwatune.errors import RecordingError
-from dwatune.geometry import compose, transform_points
+from dwatune.geometry import compose
 from dwatune.recording.streams import F64, I64, ScanStream
 from dwatune.types import Frame, Path2D, Scan
 
@@ -59,27 +62,50 @@ def _span(
     return lo, hi
 
 
-def _scan_at(rec: Recording, timed: Timed[ScanStream], i: int) -> Scan:
-    s = timed.stream
-    t = int(timed.t[i])
-    origin = rec.tf.lookup(rec.odom_frame, s.frame_id, t)
-    ranges = s.ranges[i]
-    angles = s.angle_min[i] + s.angle_increment[i] * np.arange(ranges.shape[0])
-    valid = np.isfinite(ranges) & (ranges >= s.range_min[i]) & (ranges <= s.range_max[i])
-    r = ranges[valid].astype(np.float64)
-    local = np.stack([r * np.cos(angles[valid]), r * np.sin(angles[valid])], axis=-1)
-    return Scan(
-        topic=s.topic,
-        frame_id=s.frame_id,
-        time_ns=t,
-        origin=origin,
-        angle_min=float(s.angle_min[i]),
-        angle_increment=float(s.angle_increment[i]),
-        range_min=float(s.range_min[i]),
-        range_max=float(s.range_max[i]),
-        ranges=ranges,
-        points=transform_points(origin, local).reshape(-1, 2),
-    )
+@dataclass(slots=True)
+class _ScanMover:
+    """Moves one scanner's scans into odom: sensor poses looked up for all scans at once,
+    beam directions computed once per scan geometry."""
+
+    rec: Recording
+    timed: Timed[ScanStream]
+    origins: F64
+    known: NDArray[np.bool_]
+    _beams: dict[tuple[float, float, int], tuple[F64, F64]] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, rec: Recording, timed: Timed[ScanStream]) -> _ScanMover:
+        origins, known = rec.tf.lookup_many(rec.odom_frame, timed.stream.frame_id, timed.t)
+        return cls(rec, timed, origins, known)
+
+    def scan(self, i: int) -> Scan:
+        s, t = self.timed.stream, int(self.timed.t[i])
+        if not self.known[i]:
+            self.rec.tf.lookup(self.rec.odom_frame, s.frame_id, t)  # raises the reason
+        origin = self.origins[i]
+        ranges = s.ranges[i]
+        key = (float(s.angle_min[i]), float(s.angle_increment[i]), ranges.shape[0])
+        if key not in self._beams:
+            angles = key[0] + key[1] * np.arange(key[2], dtype=np.float64)
+            self._beams[key] = (np.cos(angles), np.sin(angles))
+        cos, sin = self._beams[key]
+        valid = np.isfinite(ranges) & (ranges >= s.range_min[i]) & (ranges <= s.range_max[i])
+        r = ranges[valid].astype(np.float64)
+        c, sn = math.cos(origin[2]), math.sin(origin[2])
+        lx, ly = r * cos[valid], r * sin[valid]
+        points = np.column_stack([origin[0] + c * lx - sn * ly, origin[1] + sn * lx + c * ly])
+        return Scan(
+            topic=s.topic,
+            frame_id=s.frame_id,
+            time_ns=t,
+            origin=np.array(origin, np.float64),
+            angle_min=key[0],
+            angle_increment=key[1],
+            range_min=float(s.range_min[i]),
+            range_max=float(s.range_max[i]),
+            ranges=ranges,
+            points=points.reshape(-1, 2),
+        )
 
 
 def _in_odom(rec: Recording, frame: str, poses: F64, t: int) -> F64:
@@ -147,6 +173,7 @@ def _generate(
     window: float,
 ) -> Iterator[Frame]:
     o = rec.require_odom()
+    movers = [_ScanMover.of(rec, timed) for timed in rec.scans] if require_scans else []
     scan_cache: list[tuple[int, Scan | None]] = [(-1, None) for _ in rec.scans]
     plan_cache: tuple[int, Path2D | None] = (-1, None)
     for k in range(n):
@@ -160,7 +187,7 @@ def _generate(
                 if si < 0:
                     continue
                 if scan_cache[j][0] != si:
-                    scan_cache[j] = (si, _scan_at(rec, timed, si))
+                    scan_cache[j] = (si, movers[j].scan(si))
                 cached = scan_cache[j][1]
                 if cached is not None:
                     scans.append(cached)
