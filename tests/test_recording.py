@@ -161,7 +161,8 @@ def test_transform_lost_part_way_stops_at_that_tick(tmp_path):
     path = scenario.write(tmp_path / "tfgap.mcap", "mcap", tf_until_s=1.5)
     rec = open_recording([path], ReadOptions(tf_tolerance_s=0.1))
     seen = []
-    with pytest.raises(TransformError, match=r"'laser'.*'odom' at t=1001.800 s.*known only from 1000.000 to 1001.500"):
+    lost = r"'laser'.*'odom' at t=1001.800 s.*known only from 1000.000 to 1001.500"
+    with pytest.raises(TransformError, match=lost):
         seen.extend(f.time_ns for f in rec.ticks(10.0))
     # ticks up to 1.7 s use the scan at 1.6 s, within the 0.1 s tolerance of the last transform
     assert seen[-1] == T0 + int(1.7 * S)
