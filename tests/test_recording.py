@@ -166,3 +166,21 @@ def test_transform_lost_part_way_stops_at_that_tick(tmp_path):
         seen.extend(f.time_ns for f in rec.ticks(10.0))
     # ticks up to 1.7 s use the scan at 1.6 s, within the 0.1 s tolerance of the last transform
     assert seen[-1] == T0 + int(1.7 * S)
+
+
+def test_fast_decoders_are_used_and_agree_with_rosbags(recording, fmt):
+    from dwatune.recording.source import open_source
+
+    with open_source([recording]) as src:
+        fast = {t for t in src.topics if src.fast_decoder(t) is not None}
+    assert fast == {"/odom", "/scan", "/plan", "/tf", "/tf_static"}
+    quick = list(open_recording([recording]).ticks(10.0))
+    slow = list(open_recording([recording], ReadOptions(fast_decode=False)).ticks(10.0))
+    assert len(quick) == len(slow)
+    for a, b in zip(quick, slow, strict=True):
+        assert a.time_ns == b.time_ns
+        assert np.array_equal(a.pose, b.pose)
+        assert np.array_equal(a.velocity, b.velocity)
+        assert np.array_equal(a.plan.poses, b.plan.poses)
+        assert np.array_equal(a.scans[0].points, b.scans[0].points)
+        assert np.array_equal(a.scans[0].origin, b.scans[0].origin)

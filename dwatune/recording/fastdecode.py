@@ -9,7 +9,8 @@ instead of per-message objects.
 rosbags stays the reference and the fallback: a decoder returns ``None`` whenever the bytes
 do not fit its assumptions (other encapsulation, a length pointing past the end, bytes left
 over, a frame id that is not UTF-8) and never raises; the caller then deserializes with rosbags.
-Where a decoder succeeds, its numbers and strings equal what rosbags would give.
+Where a decoder succeeds, its numbers and strings equal what rosbags would give, except that
+ROS 1 secs are read as the uint32 that format defines (rosbags reads an int32).
 """
 
 from __future__ import annotations
@@ -117,7 +118,7 @@ def decode_odometry(data: bytes | memoryview, ros1: bool) -> OdomFields | None:
 def decode_laser_scan(data: bytes | memoryview, ros1: bool) -> ScanFields | None:
     """Stamp, frame, beam geometry, range limits and ranges of a sensor_msgs/LaserScan.
 
-    ``ranges`` is a read-only float32 view into ``data`` (no copy). Intensities are skipped.
+    ``ranges`` is a float32 view into ``data`` (no copy; read-only if ``data`` is bytes).
     Returns None, never raises, if ``data`` is not a well-formed LaserScan in that encoding.
     """
     buf = _body(data, ros1)
@@ -140,10 +141,12 @@ def decode_laser_scan(data: bytes | memoryview, ros1: bool) -> ScanFields | None
     return stamp, frame, angle_min, angle_inc, range_min, range_max, ranges
 
 
-def _stamped_pose(buf: memoryview, off: int, ros1: bool) -> tuple[str, int]:
-    """(frame_id, offset of its pose's 7 doubles) of the geometry_msgs/PoseStamped at ``off``."""
-    _, frame, off = _header(buf, off, ros1)
-    return frame, _align(off, 8, ros1)
+def _pose_at(buf: memoryview, off: int, ros1: bool) -> int:
+    """Offset of the 7 doubles of the geometry_msgs/PoseStamped at ``off``, frame_id skipped."""
+    off = _align(off, 4, ros1) + (_ROS1_LEN_AT if ros1 else _CDR_LEN_AT)
+    (size,) = _U32.unpack_from(buf, off)
+    # A size past the end makes the caller's unpack of the doubles fail.
+    return _align(off + 4 + size, 8, ros1)
 
 
 def _same_stride_poses(
@@ -154,7 +157,6 @@ def _same_stride_poses(
     Holds only if every record's frame_id has the byte length of the record at ``off``, which
     gives all records one layout and a constant stride; None otherwise. ``off`` must be
     8-aligned in CDR so that the padding before the doubles is the same in every record.
-    Those frame_ids are not decoded: only the first pose's frame_id is part of the result.
     """
     len_at = _ROS1_LEN_AT if ros1 else _CDR_LEN_AT
     (size,) = _U32.unpack_from(buf, off + len_at)
@@ -177,7 +179,8 @@ def decode_path(data: bytes | memoryview, ros1: bool) -> PathFields | None:
     """Stamp, frame, first pose's frame and all poses (x, y, quaternion) of a nav_msgs/Path.
 
     Vectorised when all pose frame_ids have the same byte length (the usual case), a loop
-    otherwise. Returns None, never raises, if ``data`` is not a well-formed Path.
+    otherwise. Only the first pose's frame_id is decoded; the others are skipped by their
+    length, unchecked. Returns None, never raises, if ``data`` is not a well-formed Path.
     """
     buf = _body(data, ros1)
     if buf is None:
@@ -191,7 +194,8 @@ def decode_path(data: bytes | memoryview, ros1: bool) -> PathFields | None:
             empty = np.empty((0, 6))
             return (stamp, frame, "", empty) if _ends_at(buf, off, ros1) else None
         # The first record may start 4- but not 8-aligned in CDR, so its padding can differ.
-        first_frame, at = _stamped_pose(buf, off, ros1)
+        _, first_frame, at = _header(buf, off, ros1)
+        at = _align(at, 8, ros1)
         first = _POSE.unpack_from(buf, at)
         off = at + _POSE_BYTES
         rest = _same_stride_poses(buf, off, count - 1, ros1) if count > 1 else None
@@ -202,7 +206,7 @@ def decode_path(data: bytes | memoryview, ros1: bool) -> PathFields | None:
         else:
             values = list(first)
             for _ in range(count - 1):
-                _, at = _stamped_pose(buf, off, ros1)
+                at = _pose_at(buf, off, ros1)
                 values += _POSE.unpack_from(buf, at)
                 off = at + _POSE_BYTES
             poses = np.array(values).reshape(count, 6)

@@ -89,31 +89,43 @@ def describe(
         samples: dict[str, list[Any]] = {t: [] for t in src.topics}
         failed: dict[str, str] = {}
         frames: dict[str, dict[str, Any]] = {}
+        # Every tf message is read for the frames; the fast decoder keeps that cheap.
+        tf_topics = {t: src.fast_decoder(t) for t, m in src.topics.items() if m.msgtype == TF}
         for topic, t, data in src.raw(src.topics):
             receive[topic].append(t)
-            meta = src.topics[topic]
-            if not meta.decodes or topic in failed:
+            if not src.topics[topic].decodes or topic in failed:
                 continue
-            is_tf = meta.msgtype == TF
-            if not is_tf and len(samples[topic]) >= _HEADER_SAMPLES:
-                continue
+            static = topic == roles.tf_static
+            sampling = len(samples[topic]) < _HEADER_SAMPLES
+            if not sampling:
+                decoder = tf_topics.get(topic)
+                fields = decoder(data) if decoder is not None else None
+                if fields is not None:
+                    _add_frames(frames, fields[1], fields[2], static=static)
+                    continue
+                if topic not in tf_topics:
+                    continue
             try:
                 msg = src.decode(topic, data)
             except RecordingError as err:
                 failed[topic] = str(err).split(": ", 2)[-1]
                 continue
-            if is_tf:
-                _add_frames(frames, msg, static=topic == roles.tf_static)
-            if len(samples[topic]) < _HEADER_SAMPLES:
+            if topic in tf_topics:
+                parents = [tr.header.frame_id for tr in msg.transforms]
+                _add_frames(
+                    frames, parents, [tr.child_frame_id for tr in msg.transforms], static=static
+                )
+            if sampling:
                 samples[topic].append((t, msg))
         return _summary(src, roles, receive, samples, failed, frames)
 
 
-def _add_frames(frames: dict[str, dict[str, Any]], msg: Any, *, static: bool) -> None:
-    for tr in msg.transforms:
-        child = frame_name(tr.child_frame_id)
+def _add_frames(
+    frames: dict[str, dict[str, Any]], parents: list[str], children: list[str], *, static: bool
+) -> None:
+    for parent, child in zip(parents, children, strict=True):
         entry = frames.setdefault(
-            child, {"parent": frame_name(tr.header.frame_id), "static": static, "count": 0}
+            frame_name(child), {"parent": frame_name(parent), "static": static, "count": 0}
         )
         entry["count"] += 1
 

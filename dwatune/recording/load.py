@@ -48,6 +48,8 @@ class ReadOptions:
     static_tf: Mapping[tuple[str, str], tuple[float, float, float]] = field(default_factory=dict)
     tf_tolerance_s: float = 0.2
     read_costmap: bool = False
+    fast_decode: bool = True
+    """Decode the heavy types with :mod:`~dwatune.recording.fastdecode` (rosbags otherwise)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -195,7 +197,13 @@ def open_recording(paths: Sequence[Path | str], options: ReadOptions | None = No
         for grid_topic in (roles.map, roles.costmap if opts.read_costmap else None):
             if grid_topic:
                 grids[grid_topic] = []
+        fast = {t: d for t in builders if opts.fast_decode and (d := src.fast_decoder(t))}
         for topic, receive, data in src.raw([*builders, *grids]):
+            decoder = fast.get(topic)
+            fields = decoder(data) if decoder is not None else None
+            if fields is not None:
+                builders[topic].add_fields(receive, *fields)
+                continue
             msg = src.decode(topic, data)
             if topic in grids:
                 grids[topic].append(grid_message(receive, msg))

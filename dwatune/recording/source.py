@@ -9,11 +9,12 @@ typestore doing the decoding, so every message is decoded by one code path.
 
 from __future__ import annotations
 
+import functools
 import logging
 import re
 import sqlite3
 import struct
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +29,7 @@ from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typest
 from rosbags.typesys.store import Typestore
 
 from dwatune.errors import RecordingError
+from dwatune.recording.fastdecode import FAST_DECODERS
 
 log = logging.getLogger(__name__)
 
@@ -117,6 +119,23 @@ class Source:
         except _READ_ERRORS as err:
             msg = f"{self.name}: cannot read past a damaged part ({err}); {_REPAIR[self.format]}"
             raise RecordingError(msg) from err
+
+    def fast_decoder(self, topic: str) -> Callable[[bytes | memoryview], Any] | None:
+        """The fast decoder of ``topic``'s type, if it has one and the recording defines the
+        type as the standard ROS one (a decoder returns None where the bytes do not fit)."""
+        meta = self.topics[topic]
+        decoder = FAST_DECODERS.get(meta.msgtype)
+        if decoder is None or not meta.decodes:
+            return None
+        ros1 = not self._cdr
+        reference = distro_store("noetic" if ros1 else "humble")
+        if meta.msgtype not in reference.fielddefs:
+            reference.register({meta.msgtype: self.typestore.fielddefs[meta.msgtype]})
+        version = 1 if ros1 else 2
+        mine = self.typestore.generate_msgdef(meta.msgtype, ros_version=version)
+        if mine != reference.generate_msgdef(meta.msgtype, ros_version=version):
+            return None
+        return functools.partial(decoder, ros1=ros1)
 
     def decode(self, topic: str, data: bytes | memoryview) -> Any:
         """Return the message object of ``data`` from ``topic``.
