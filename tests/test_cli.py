@@ -21,15 +21,12 @@ def test_info_prints_topics_roles_and_frames(recording):
     result = run("info", recording)
     assert result.exit_code == 0, result.output
     out = result.stdout
-    for text in (
-        "/odom",
-        "/scan",
-        "/plan",
-        "/cmd_vel",
-        "laser <- base_link (static)",
-        "odom <- map",
-    ):
+    for text in ("/odom", "/scan", "/plan", "/cmd_vel"):
         assert text in out
+    tree = out[out.index("tf frames") :].splitlines()
+    assert [line.strip("└─│├ ") for line in tree[1:5]] == [
+        "map", "odom", "base_link", "laser (static)"
+    ]  # fmt: skip
     assert "plan from /plan" in out
 
 

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.table import Table
+from rich.tree import Tree
 
 from dwatune.cli import _options as o
 from dwatune.cli._common import stdout, user_errors
@@ -62,29 +63,45 @@ def _print(info: RecordingInfo) -> None:
     )
     table = Table(show_edge=False, pad_edge=False)
     for col in ("topic", "type", "count", "rate Hz", "decodes", "role", "frame", "stamp-recv s"):
-        table.add_column(
-            col, justify="right" if col in ("count", "rate Hz", "stamp-recv s") else "left"
-        )
+        numeric = col in ("count", "rate Hz", "stamp-recv s")
+        table.add_column(col, justify="right" if numeric else "left")
+    reasons: list[str] = []
     for t in info.topics:
+        if not t.decodes:
+            reasons.append(f"{t.name}: {t.why_not}")
         table.add_row(
             t.name,
-            t.type,
+            t.type.replace("/msg/", "/"),
             str(t.count),
             f"{t.rate_hz:.2f}" if t.rate_hz is not None else "-",
-            "yes" if t.decodes else f"[red]no[/red]: {t.why_not}",
-            ", ".join(t.roles) or "",
+            "yes" if t.decodes else f"[red]no ({len(reasons)})[/red]",
+            ", ".join(t.roles),
             t.frame_id or "",
             f"{t.stamp_minus_receive_s:.3f}" if t.stamp_minus_receive_s is not None else "",
         )
     stdout.print(table)
-    if info.tf_frames:
-        frames = ", ".join(
-            f"{child} <- {f['parent']}{' (static)' if f['static'] else ''}"
-            for child, f in info.tf_frames.items()
-        )
-        stdout.print(f"  tf frames: {frames}")
-    else:
-        stdout.print("  tf frames: none")
+    for i, reason in enumerate(reasons, 1):
+        stdout.print(f"  ({i}) {reason}; skipped")
+    stdout.print(_tf_tree(info.tf_frames) if info.tf_frames else "  tf frames: none")
     for hint in info.replay:
         stdout.print(f"  - {hint}")
     stdout.print()
+
+
+def _tf_tree(frames: dict[str, dict[str, Any]]) -> Tree:
+    """The tf frames as a tree under their roots, static edges marked."""
+    children: dict[str, list[str]] = {}
+    for child, f in frames.items():
+        children.setdefault(f["parent"], []).append(child)
+    tree = Tree("tf frames", guide_style="dim")
+
+    def grow(node: Tree, frame: str, seen: set[str]) -> None:
+        for child in sorted(children.get(frame, [])):
+            if child in seen:
+                continue
+            static = " [dim](static)[/dim]" if frames[child]["static"] else ""
+            grow(node.add(f"{child}{static}"), child, seen | {child})
+
+    for root in sorted(set(children) - set(frames)):
+        grow(tree.add(root), root, {root})
+    return tree

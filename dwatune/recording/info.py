@@ -171,11 +171,12 @@ def _summary(
                 name=name,
                 type=meta.msgtype,
                 count=int(times.size) or meta.count,
-                rate_hz=round((times.size - 1) / span, 3) if span > 0 else None,
+                # two or fewer messages (latched /map, /tf_static) have no meaningful rate
+                rate_hz=round((times.size - 1) / span, 3) if span > 0 and times.size > 2 else None,
                 decodes=meta.decodes and name not in failed,
                 why_not=failed.get(name, meta.why_not),
                 roles=role_of.get(name, []),
-                frame_id=frame,
+                frame_id=None if meta.msgtype == TF else frame,
                 stamp_minus_receive_s=round(offset / 1e9, 6) if offset is not None else None,
             )
         )
@@ -255,7 +256,7 @@ def _replay_hints(
         else:
             hints.append(f"scans from {scan}")
     if roles.plan is None:
-        hints.append("no plan: replay with --plan odom-future (or --goal x,y with a map)")
+        hints.append("no plan: replay with --plan odom-future (the path the robot drove)")
     else:
         hints.append(f"plan from {roles.plan}")
     hints.append(
