@@ -125,3 +125,35 @@ def test_debug_shows_the_traceback(tmp_path):
     result = run("--debug", "info", tmp_path / "missing.bag")
     assert result.exit_code == 2
     assert "Traceback" in result.stderr
+
+
+def test_python_m_dwatune_in_a_real_process(tmp_path):
+    import subprocess
+    import sys
+
+    bad = tmp_path / "notes.bag"
+    bad.write_text("not a bag")
+    proc = subprocess.run(
+        [sys.executable, "-m", "dwatune", "info", str(bad)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    assert proc.stderr.count("\n") == 1
+    assert "notes.bag: not a ROS 1 bag" in proc.stderr
+    ok = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "dwatune",
+            "info",
+            "--json",
+            str(scenario.write(tmp_path / "s.mcap", "mcap")),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert json.loads(ok.stdout)["format"] == "mcap-ros2"

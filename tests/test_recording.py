@@ -184,3 +184,31 @@ def test_fast_decoders_are_used_and_agree_with_rosbags(recording, fmt):
         assert np.array_equal(a.plan.poses, b.plan.poses)
         assert np.array_equal(a.scans[0].points, b.scans[0].points)
         assert np.array_equal(a.scans[0].origin, b.scans[0].origin)
+
+
+def test_two_scanners_both_move_into_odom(tmp_path):
+    from dwatune.recording.writer import RecordingWriter
+
+    path = tmp_path / "two.mcap"
+    with RecordingWriter(path, "mcap") as w:
+        mounts = [
+            (0, "base_link", "front", (0.5, 0, 0)),
+            (0, "base_link", "rear", (-0.5, 0, math.pi)),
+        ]
+        w.tf("/tf_static", 0, mounts)
+        for k in range(5):
+            t = k * S // 10 + S
+            w.odometry("/odom", t, stamp_ns=t, frame_id="odom", child_frame_id="base_link",
+                       pose=(k, 0, 0), twist=(0, 0, 0))  # fmt: skip
+            for topic, frame in (("/front/scan", "front"), ("/rear/scan", "rear")):
+                beam = {"angle_min": 0.0, "angle_increment": 0.1, "range_min": 0.0}
+                w.laser_scan(
+                    topic, t, stamp_ns=t, frame_id=frame, range_max=5.0, ranges=[1.0], **beam
+                )
+    rec = open_recording([path])
+    assert rec.roles.scans == ("/front/scan", "/rear/scan")
+    frame = list(rec.ticks(10.0, plan="none"))[-1]
+    points = {s.topic: s.points for s in frame.scans}
+    # base_link at x=4: front scanner sees 1 m ahead of itself, rear 1 m behind itself
+    assert points["/front/scan"] == pytest.approx(np.array([[5.5, 0.0]]))
+    assert points["/rear/scan"] == pytest.approx(np.array([[2.5, 0.0]]))
