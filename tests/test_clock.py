@@ -6,6 +6,7 @@ from dwatune.recording.clock import measure_clock
 
 S = 1_000_000_000
 DECADES = 50 * 365 * 86400 * S  # wall-clock receive times vs simulation-time stamps
+T0 = 1_000 * S
 
 
 def arr(*v):
@@ -23,17 +24,28 @@ def test_unstamped_messages_move_onto_header_time():
     assert clock.times("/odom", odom_receive, odom_stamp).tolist() == odom_stamp.tolist()
 
 
-def test_topic_on_another_time_base_is_shifted_onto_the_reference():
+def test_topic_on_another_time_base_is_placed_by_receive_time():
     receive = arr(100 * S, 101 * S)
     samples = {
         "/odom": (receive, receive - S // 100),  # same base as receive
         "/plan": (receive, arr(3 * S, 4 * S)),  # simulation time
     }
     clock = measure_clock("header", samples, ["/odom"])
-    assert set(clock.shifts_ns) == {"/plan"}
+    assert clock.foreign == {"/plan"}
     assert (
         clock.times("/plan", receive, arr(3 * S, 4 * S)).tolist() == (receive - S // 100).tolist()
     )
+
+
+def test_drifting_offset_is_interpolated():
+    """Simulation at half real time: stamps advance 0.5 s per receive second."""
+    receive = DECADES + np.arange(0, 101, dtype=np.int64) * S
+    stamp = T0 + np.arange(0, 101, dtype=np.int64) * (S // 2)
+    clock = measure_clock("header", {"/odom": (receive, stamp)}, ["/odom"])
+    assert clock.drift_ns == pytest.approx(-50 * S, rel=0.02)
+    # an unstamped message received at 60.2 s of wall time belongs at 30.1 s of simulation
+    got = clock.times("/cmd_vel", arr(DECADES + 60 * S + S // 5), arr(0))
+    assert int(got[0]) == pytest.approx(T0 + 30 * S + S // 10, abs=S // 100)
 
 
 def test_receive_clock_ignores_stamps():

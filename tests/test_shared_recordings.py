@@ -49,4 +49,6 @@ def test_turtlebot_bag_with_plans_no_scans_and_two_clocks():
     assert info.roles["scans"] == []
     # the plans are stamped in simulation time, /velocity in wall time: never mixed
     assert info.clock["reference"] == "/plan"
-    assert set(info.clock["shifted_topics_s"]) == {"/location", "/velocity"}
+    assert info.clock["other_time_base"] == ["/location", "/velocity"]
+    # Gazebo did not run at real time: the plan's stamp - receive drifts by several seconds
+    assert info.clock["drift_s"] < -5.0

@@ -16,7 +16,8 @@ from dwatune.recording.roles import TF, Roles, assign_roles
 from dwatune.recording.source import Source, open_source
 from dwatune.recording.streams import I64, frame_name, stamp_ns
 
-_HEADER_SAMPLES = 20
+# Header stamps are sampled on about this many messages per topic, spread over the recording.
+_HEADER_SAMPLES = 40
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,7 +97,8 @@ def describe(
             if not src.topics[topic].decodes or topic in failed:
                 continue
             static = topic == roles.tf_static
-            sampling = len(samples[topic]) < _HEADER_SAMPLES
+            index = len(receive[topic]) - 1
+            sampling = index % max(1, src.topics[topic].count // _HEADER_SAMPLES) == 0
             if not sampling:
                 decoder = tf_topics.get(topic)
                 fields = decoder(data) if decoder is not None else None
@@ -211,14 +213,20 @@ def _clock_summary(clock: Clock) -> dict[str, Any]:
         )
     else:
         note = f"header stamps of {clock.reference} and receive times agree"
-    if clock.shifts_ns:
-        other = ", ".join(sorted(clock.shifts_ns))
-        note += f"; {other} stamped on another time base, shifted onto {clock.reference}'s"
+    if abs(clock.drift_ns) > 100_000_000:
+        note += (
+            f"; the offset drifts by {clock.drift_ns / 1e9:.3f} s over the recording "
+            "(simulation not at real time), so it is interpolated"
+        )
+    if clock.foreign:
+        other = ", ".join(sorted(clock.foreign))
+        note += f"; {other} stamped on another time base: placed by receive time"
     return {
         "default": "header",
         "reference": clock.reference,
         "stamp_minus_receive_s": round(offset_s, 6),
-        "shifted_topics_s": {t: round(v / 1e9, 6) for t, v in sorted(clock.shifts_ns.items())},
+        "drift_s": round(clock.drift_ns / 1e9, 6),
+        "other_time_base": sorted(clock.foreign),
         "note": note,
     }
 

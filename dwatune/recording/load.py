@@ -13,7 +13,7 @@ import numpy as np
 
 from dwatune.errors import RecordingError
 from dwatune.recording.clock import Clock, measure_clock
-from dwatune.recording.roles import TWIST_STAMPED, Roles, assign_roles
+from dwatune.recording.roles import TWIST_STAMPED, Roles, assign_roles, one_topic_per_frame
 from dwatune.recording.source import Format, TopicMeta, open_source
 from dwatune.recording.streams import (
     I64,
@@ -113,6 +113,9 @@ class Recording:
                 f"(topics: {', '.join(sorted(self.topics)) or 'none'}); "
                 "name one with --odom-topic"
             )
+            raise RecordingError(msg)
+        if self.odom.t.shape[0] == 0:
+            msg = f"{self.name}: odometry topic {self.odom.stream.topic} has no messages"
             raise RecordingError(msg)
         return self.odom
 
@@ -241,6 +244,9 @@ def _assemble(
         _check_finite(name, odom.stream.topic, odom.stream.twist, "twist")
     tfs = {t: streams[t] for t in (roles.tf, roles.tf_static) if t}
     tf = _tf_buffer(tfs, clock, opts, odom)
+    if "scans" not in opts.topics:
+        frames = {t: streams[t].frame_id for t in roles.scans if streams[t].receive.size}
+        roles = dataclasses.replace(roles, scans=one_topic_per_frame(roles.scans, frames))
     scans = tuple(x for t in roles.scans if (x := timed(t)) is not None)
     map_msgs = grids.get(roles.map or "", [])
     return Recording(

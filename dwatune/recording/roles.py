@@ -66,7 +66,7 @@ RULES: dict[str, RoleRule] = {
     "tf": RoleRule((TF,), (r"^/?tf$",), name_required=True),
     "tf_static": RoleRule((TF,), (r"^/?tf_static$",), name_required=True),
 }
-SCAN_RULE = RoleRule((SCAN,), (r"(^|/)scan[^/]*$",), exclude=(r"stable_scan",))
+SCAN_RULE = RoleRule((SCAN,), (r"(^|/)scan$", r"(^|/)scan[^/]*$"), exclude=(r"stable_scan",))
 
 
 @dataclass(frozen=True, slots=True)
@@ -97,14 +97,15 @@ class Roles:
 
 
 def _choose(rule: RoleRule, candidates: Sequence[TopicMeta]) -> tuple[str | None, bool]:
+    # A topic without messages is only chosen when there is nothing else.
     ranked = [
-        (rank, -c.count, c.name)
+        (c.count == 0, rank, -c.count, c.name)
         for c in candidates
         if c.msgtype in rule.types and (rank := rule.rank(c.name)) is not None
     ]
     if not ranked:
         return None, False
-    rank, _, name = min(ranked)
+    _, rank, _, name = min(ranked)
     return name, rank == len(rule.prefer)
 
 
@@ -147,13 +148,34 @@ def assign_roles(
 
 
 def _default_scans(usable: Sequence[TopicMeta]) -> tuple[str, ...]:
-    """All scanners named like ``scan`` (``/scan``, ``/front/scan``, ``/scan_rear``), else one."""
-    lasers = sorted(t.name for t in usable if t.msgtype in SCAN_RULE.types)
-    named = [n for n in lasers if SCAN_RULE.rank(n) == 0]
-    if named:
-        return tuple(named)
-    kept = [n for n in lasers if SCAN_RULE.rank(n) is not None]
+    """Every scanner named ``scan`` (``/scan``, ``/front/scan``, ``/rear/scan``); else every one
+    named ``scan*`` (``/scan_front``, ``/scan_rear``); else the busiest laser topic.
+
+    Several topics of one scanner (``/scan_front`` and ``/scan_front_filtered``) are told apart
+    by their frame once decoded (:func:`one_topic_per_frame`).
+    """
+    lasers = sorted(t.name for t in usable if t.msgtype in SCAN_RULE.types and t.count)
+    for tier in range(len(SCAN_RULE.prefer)):
+        named = [n for n in lasers if SCAN_RULE.rank(n) == tier]
+        if named:
+            return tuple(named)
+    counts = {t.name: t.count for t in usable}
+    kept = sorted((n for n in lasers if SCAN_RULE.rank(n) is not None), key=lambda n: -counts[n])
     return tuple(kept[:1])
+
+
+def one_topic_per_frame(scans: Sequence[str], frames: Mapping[str, str | None]) -> tuple[str, ...]:
+    """``scans`` without the later topics whose frame an earlier one already has."""
+    seen: set[str] = set()
+    kept = []
+    for topic in scans:
+        frame = frames.get(topic)
+        if frame is not None and frame in seen:
+            continue
+        if frame is not None:
+            seen.add(frame)
+        kept.append(topic)
+    return tuple(kept)
 
 
 def _check_override(

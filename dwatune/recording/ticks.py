@@ -38,6 +38,10 @@ def _span(
         if not rec.scans:
             msg = f"{rec.name}: no laser scans (sensor_msgs/LaserScan); name one with --scan-topic"
             raise RecordingError(msg)
+        for s in rec.scans:
+            if s.t.shape[0] == 0:
+                msg = f"{rec.name}: scan topic {s.stream.topic} has no messages"
+                raise RecordingError(msg)
         firsts += [int(s.t[0]) for s in rec.scans]
         lasts += [int(s.t[-1]) for s in rec.scans]
     if plan == "recorded":
