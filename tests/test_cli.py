@@ -2,6 +2,7 @@
 
 import json
 import shutil
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -157,3 +158,14 @@ def test_python_m_dwatune_in_a_real_process(tmp_path):
         check=True,
     )
     assert json.loads(ok.stdout)["format"] == "mcap-ros2"
+
+
+@pytest.mark.parametrize("name", ["door_ridgeback.bag", "door_ridgeback.mcap"])
+def test_corrupt_chunk_part_way_is_one_line(tmp_path, name):
+    shipped = Path(__file__).resolve().parent.parent / "recordings" / name
+    data = bytearray(shipped.read_bytes())
+    middle = len(data) // 2
+    data[middle : middle + 16] = b"\xff" * 16
+    corrupt = tmp_path / name
+    corrupt.write_bytes(bytes(data))
+    _one_line_error(run("ticks", corrupt), name, "damaged")

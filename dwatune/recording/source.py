@@ -10,6 +10,7 @@ typestore doing the decoding, so every message is decoded by one code path.
 from __future__ import annotations
 
 import functools
+import importlib
 import logging
 import re
 import sqlite3
@@ -35,6 +36,20 @@ log = logging.getLogger(__name__)
 
 Format = Literal["ros1-bag", "ros2-sqlite3", "ros2-mcap", "mcap-ros2", "mcap-ros1"]
 DISTROS = {s.value.removeprefix("ros2_").removeprefix("ros1_"): s for s in Stores}
+
+
+def _decompress_errors() -> tuple[type[Exception], ...]:
+    """What the chunk decompressors raise on corrupt data: bz2 an OSError, lz4 a
+    RuntimeError, zstd its own error class (whichever zstd module rosbags and mcap use)."""
+    found: list[type[Exception]] = [OSError, RuntimeError]
+    for module in ("compression.zstd", "backports.zstd", "zstandard"):
+        try:
+            found.append(importlib.import_module(module).ZstdError)
+        except (ImportError, AttributeError):
+            continue
+    return tuple(found)
+
+
 # Errors the readers raise for damaged files, at open time or while iterating.
 _READ_ERRORS = (
     AnyReaderError,
@@ -45,6 +60,7 @@ _READ_ERRORS = (
     sqlite3.DatabaseError,
     EOFError,
     UnicodeDecodeError,
+    *_decompress_errors(),
 )
 _REPAIR: dict[str, str] = {
     "ros1-bag": "if the recording was cut short, `rosbag reindex` may repair it",
@@ -233,13 +249,14 @@ def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
         if fmt == "mcap-ros1":
             return _open_mcap_ros1(paths, fmt, fallback, stack)
         return _open_rosbags(paths, fmt, fallback, stack)
-    except _READ_ERRORS as err:
-        stack.close()
-        msg = f"{paths[0]}: cannot open as {fmt}: {err}; {_REPAIR[fmt]}"
-        raise RecordingError(msg) from err
     except FileNotFoundError as err:
         stack.close()
         msg = f"{paths[0]}: {err}"
+        raise RecordingError(msg) from err
+    except _READ_ERRORS as err:
+        stack.close()
+        names = ", ".join(str(p) for p in paths)
+        msg = f"{names}: cannot open as {fmt}: {err}; {_REPAIR[fmt]}"
         raise RecordingError(msg) from err
     except BaseException:
         stack.close()
