@@ -54,7 +54,7 @@ def write(
     with_laser_tf: bool = True,
     custom_topic: bool = False,
     with_definitions: bool = True,
-    tf_until_s: float = DURATION_S,
+    tf_gap_s: tuple[float, float] | None = None,
 ) -> Path:
     """Write the scenario to ``path`` in ``fmt`` (a RecordingWriter format); return the path."""
     with RecordingWriter(path, fmt, with_definitions=with_definitions) as w:  # type: ignore[arg-type]
@@ -73,7 +73,7 @@ def write(
                     pose=(odom_x(t), 0.0, 0.0),
                     twist=(1.0, 0.0, 0.0),
                 )
-            if t <= tf_until_s + 1e-9:
+            if tf_gap_s is None or not tf_gap_s[0] < t < tf_gap_s[1]:
                 w.tf(
                     "/tf",
                     DELTA + ns(t),

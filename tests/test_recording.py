@@ -1,13 +1,17 @@
 """Reading real recordings of every format: roles, counts, and the tick stream's values."""
 
+import itertools
 import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from dwatune.errors import RecordingError, TransformError
 from dwatune.geometry import compose, inverse
 from dwatune.recording import ReadOptions, describe, open_recording
+from dwatune.recording.ticks import odom_future
 from tests import scenario
 from tests.scenario import DELTA, T0, S
 
@@ -157,15 +161,21 @@ def test_split_bags_read_as_one_recording(tmp_path):
     assert [f.pose[0] for f in frames] == list(range(10))
 
 
-def test_transform_lost_part_way_stops_at_that_tick(tmp_path):
-    path = scenario.write(tmp_path / "tfgap.mcap", "mcap", tf_until_s=1.5)
+def test_transform_ending_early_ends_the_ticks(tmp_path):
+    path = scenario.write(tmp_path / "tfend.mcap", "mcap", tf_gap_s=(1.5, 9.0))
     rec = open_recording([path], ReadOptions(tf_tolerance_s=0.1))
-    seen = []
-    lost = r"'laser'.*'odom' at t=1001.800 s.*known only from 1000.000 to 1001.500"
-    with pytest.raises(TransformError, match=lost):
-        seen.extend(f.time_ns for f in rec.ticks(10.0))
-    # ticks up to 1.7 s use the scan at 1.6 s, within the 0.1 s tolerance of the last transform
-    assert seen[-1] == T0 + int(1.7 * S)
+    times = [f.time_ns for f in rec.ticks(10.0)]
+    # the scan at 1.6 s is within the 0.1 s tolerance of the last transform, the one at 1.8 s not
+    assert times[-1] == T0 + int(1.7 * S)
+
+
+def test_transform_gap_is_interpolated_as_tf2_does(tmp_path):
+    path = scenario.write(tmp_path / "tfgap.mcap", "mcap", tf_gap_s=(1.5, 2.5))
+    frames = list(open_recording([path], ReadOptions(tf_tolerance_s=0.1)).ticks(10.0))
+    assert len(frames) == 26
+    at_2s = next(f for f in frames if f.time_ns == T0 + 2 * S)
+    # odom -> base_link is linear in time, so interpolating across the gap is exact here
+    assert at_2s.scans[0].origin[:2] == pytest.approx([scenario.odom_x(2.0) + 0.2, 0.0])
 
 
 def test_fast_decoders_are_used_and_agree_with_rosbags(recording, fmt):
@@ -212,3 +222,39 @@ def test_two_scanners_both_move_into_odom(tmp_path):
     # base_link at x=4: front scanner sees 1 m ahead of itself, rear 1 m behind itself
     assert points["/front/scan"] == pytest.approx(np.array([[5.5, 0.0]]))
     assert points["/rear/scan"] == pytest.approx(np.array([[2.5, 0.0]]))
+
+
+def _odom_future_reference(pose, future, window_m, spacing_m):
+    """One pose at a time: inside the window, within 2 windows of path, one per spacing bin."""
+    path, length = [pose], 0.0
+    for p in future:
+        if max(abs(p[0] - pose[0]), abs(p[1] - pose[1])) > window_m / 2:
+            break
+        step = math.hypot(p[0] - path[-1][0], p[1] - path[-1][1])
+        if length + step > 2 * window_m:
+            break
+        length += step
+        path.append(p)
+    kept, arc, last_bin = [path[0]], 0.0, 0
+    for a, b in itertools.pairwise(path):
+        arc += math.hypot(b[0] - a[0], b[1] - a[1])
+        if math.floor(arc / spacing_m) != last_bin:
+            kept.append(b)
+            last_bin = math.floor(arc / spacing_m)
+    return np.array(kept)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    st.lists(st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3)), min_size=0, max_size=700),
+    st.floats(0.5, 6.0),
+    st.sampled_from([0.01, 0.025, 0.1]),
+)
+def test_odom_future_matches_reference(steps, window, spacing):
+    xy = np.cumsum(np.array(steps, float).reshape(-1, 2), axis=0)
+    future = np.column_stack([xy, np.zeros(len(xy))]) if len(xy) else np.zeros((0, 3))
+    pose = np.zeros(3)
+    got = odom_future(pose, future, window, spacing, chunk=64)
+    want = _odom_future_reference(pose, future, window, spacing)
+    assert got.shape == want.shape
+    assert np.allclose(got, want)

@@ -51,7 +51,7 @@ def _decompress_errors() -> tuple[type[Exception], ...]:
 
 
 # Errors the readers raise for damaged files, at open time or while iterating.
-_READ_ERRORS = (
+_READ_ERRORS: tuple[type[Exception], ...] = (
     AnyReaderError,
     Reader1Error,
     Reader2Error,

@@ -7,6 +7,7 @@ one tick. Scans and plans are moved into the odom frame once per message, not on
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -15,10 +16,12 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from dwatune.errors import RecordingError
+from dwatune.errors import RecordingError, TransformError
 from dwatune.geometry import compose
 from dwatune.recording.streams import F64, I64, ScanStream
 from dwatune.types import Frame, Path2D, Scan
+
+log = logging.getLogger(__name__)
 
 if TYPE_CHECKING:
     from dwatune.recording.load import PlanSource, Recording, Timed
@@ -82,6 +85,21 @@ class _ScanMover:
         origins, known = rec.tf.lookup_many(rec.odom_frame, timed.stream.frame_id, timed.t)
         return cls(rec, timed, origins, known)
 
+    def clip(self, lo: int, hi: int) -> tuple[int, int]:
+        """The span ``[lo, hi]`` cut to the scans whose sensor pose in odom is known: from the
+        first to just before the scan after the last (tf that starts late or ends early).
+
+        Raises:
+            TransformError: It is known for no scan (the error says why).
+        """
+        index = np.flatnonzero(self.known)
+        frame = self.timed.stream.frame_id
+        if index.shape[0] == 0:
+            self.rec.tf.lookup(self.rec.odom_frame, frame, int(self.timed.t[0]))
+        first, last = int(index[0]), int(index[-1])
+        end = int(self.timed.t[last + 1]) - 1 if last + 1 < self.timed.t.shape[0] else hi
+        return max(lo, int(self.timed.t[first])), min(hi, end)
+
     def scan(self, i: int) -> Scan:
         s, t = self.timed.stream, int(self.timed.t[i])
         if not self.known[i]:
@@ -118,21 +136,36 @@ def _in_odom(rec: Recording, frame: str, poses: F64, t: int) -> F64:
     return compose(rec.tf.lookup(rec.odom_frame, frame, t), poses)
 
 
-def odom_future(pose: F64, future: F64, window_m: float, spacing_m: float = 0.025) -> F64:
-    """The path ``future`` (the recorded poses from now on) kept while inside the window.
+def odom_future(
+    pose: F64, future: F64, window_m: float, spacing_m: float = 0.025, chunk: int = 256
+) -> F64:
+    """The path ``future`` (the recorded poses from now on) while it stays near the robot.
 
-    The path starts at ``pose``, drops poses closer than ``spacing_m`` to the last kept one
-    (a robot standing still), and ends before the first pose outside the square of side
-    ``window_m`` centred on ``pose``.
+    The path starts at ``pose`` and ends before the first pose outside the square of side
+    ``window_m`` centred on ``pose``, or after ``2 * window_m`` of path (a robot circling inside
+    the window); of each ``spacing_m`` of path one pose is kept (a robot standing still gives
+    one). Reads ``future`` a chunk at a time, so the cost follows the path kept, not the
+    recording's length.
     """
     half = window_m / 2.0
-    inside = np.all(np.abs(future[:, :2] - pose[:2]) <= half, axis=1)
-    stop = int(np.argmin(inside)) if not inside.all() else future.shape[0]
-    kept = [pose]
-    for p in future[:stop]:
-        if np.hypot(p[0] - kept[-1][0], p[1] - kept[-1][1]) >= spacing_m:
-            kept.append(p)
-    return np.asarray(kept, np.float64).reshape(-1, 3)
+    parts, length, last = [pose[None, :]], 0.0, pose
+    for start in range(0, future.shape[0], chunk):
+        block = future[start : start + chunk]
+        inside = np.all(np.abs(block[:, :2] - pose[:2]) <= half, axis=1)
+        stop = block.shape[0] if inside.all() else int(np.argmin(inside))
+        block = block[:stop]
+        steps = np.hypot(*np.diff(np.vstack([last[None, :2], block[:, :2]]), axis=0).T)
+        arc = length + np.cumsum(steps)
+        within = arc <= 2.0 * window_m
+        parts.append(block[within])
+        if stop < inside.shape[0] or not within.all() or block.shape[0] == 0:
+            break
+        length, last = float(arc[-1]), block[-1]
+    path = np.concatenate(parts)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path[:, :2], axis=0).T))])
+    bins = np.floor(arc / spacing_m)
+    keep = np.concatenate([[True], bins[1:] != bins[:-1]])
+    return np.asarray(path[keep], np.float64)
 
 
 def iter_ticks(
@@ -152,9 +185,13 @@ def iter_ticks(
         raise RecordingError(msg)
     lo, hi = _span(rec, plan, require_scans, start_ns, end_ns)
     _check_frames(rec, plan, require_scans)
+    movers = [_ScanMover.of(rec, timed) for timed in rec.scans] if require_scans else []
+    for mover in movers:
+        lo, hi = mover.clip(lo, hi)
     period = round(1e9 / frequency)
-    return _generate(rec, lo, period, (hi - lo) // period + 1, plan, require_scans, plan_time,
-                     future_window_m)  # fmt: skip
+    with_goal = rec.goal is not None and _goal_connected(rec)
+    return _generate(rec, movers, lo, period, (hi - lo) // period + 1, plan, plan_time,
+                     future_window_m, with_goal)  # fmt: skip
 
 
 def _check_frames(rec: Recording, plan: PlanSource, require_scans: bool) -> None:
@@ -166,35 +203,46 @@ def _check_frames(rec: Recording, plan: PlanSource, require_scans: bool) -> None
         rec.tf.require_connected(rec.odom_frame, frame)
 
 
+def _goal_connected(rec: Recording) -> bool:
+    """Whether the goal can be moved into odom; the goal is optional, so a warning if not."""
+    assert rec.goal is not None
+    for frame in dict.fromkeys(f for f in rec.goal.stream.frame_ids if f):
+        try:
+            rec.tf.require_connected(rec.odom_frame, frame)
+        except TransformError as err:
+            log.warning("%s: goal on %s left out: %s", rec.name, rec.goal.stream.topic, err)
+            return False
+    return True
+
+
 def _generate(
     rec: Recording,
+    movers: list[_ScanMover],
     lo: int,
     period: int,
     n: int,
     plan: PlanSource,
-    require_scans: bool,
     plan_time: Literal["stamp", "tick"],
     window: float,
+    with_goal: bool,
 ) -> Iterator[Frame]:
     o = rec.require_odom()
-    movers = [_ScanMover.of(rec, timed) for timed in rec.scans] if require_scans else []
-    scan_cache: list[tuple[int, Scan | None]] = [(-1, None) for _ in rec.scans]
+    scan_cache: list[tuple[int, Scan | None]] = [(-1, None) for _ in movers]
     plan_cache: tuple[int, Path2D | None] = (-1, None)
     for k in range(n):
         t = lo + k * period
         i = _latest(o.t, t)
         pose = o.stream.pose[i]
         scans: list[Scan] = []
-        if require_scans:
-            for j, timed in enumerate(rec.scans):
-                si = _latest(timed.t, t)
-                if si < 0:
-                    continue
-                if scan_cache[j][0] != si:
-                    scan_cache[j] = (si, movers[j].scan(si))
-                cached = scan_cache[j][1]
-                if cached is not None:
-                    scans.append(cached)
+        for j, mover in enumerate(movers):
+            si = _latest(mover.timed.t, t)
+            if si < 0:
+                continue
+            if scan_cache[j][0] != si:
+                scan_cache[j] = (si, mover.scan(si))
+            cached = scan_cache[j][1]
+            if cached is not None:
+                scans.append(cached)
         path: Path2D | None = None
         if plan == "recorded" and rec.plan is not None:
             pi = _latest(rec.plan.t, t)
@@ -202,7 +250,11 @@ def _generate(
                 p = rec.plan.stream
                 when = int(rec.plan.t[pi]) if plan_time == "stamp" else t
                 poses = _in_odom(rec, p.frame_ids[pi], p.poses[pi], when)
-                plan_cache = (pi, Path2D(poses, p.frame_ids[pi], int(rec.plan.t[pi])))
+                # an empty Path is move_base's way to say "no plan"
+                plan_path = (
+                    Path2D(poses, p.frame_ids[pi], int(rec.plan.t[pi])) if len(poses) else None
+                )
+                plan_cache = (pi, plan_path)
             path = plan_cache[1] if pi >= 0 else None
         elif plan == "odom-future":
             path = Path2D(odom_future(pose, o.stream.pose[i + 1 :], window), rec.odom_frame, t)
@@ -213,20 +265,24 @@ def _generate(
             velocity=o.stream.twist[i].copy(),
             scans=tuple(scans),
             plan=path,
-            goal=_goal(rec, t, plan_time),
+            goal=_goal(rec, t, plan_time) if with_goal else None,
             cmd=_nearest_cmd(rec, t, period),
         )
 
 
 def _goal(rec: Recording, t: int, plan_time: Literal["stamp", "tick"]) -> F64 | None:
-    if rec.goal is None:
-        return None
+    """The latest goal in odom, or None (also when its transform is not known then)."""
+    assert rec.goal is not None
     gi = _latest(rec.goal.t, t)
     if gi < 0:
         return None
     g = rec.goal.stream
     when = int(rec.goal.t[gi]) if plan_time == "stamp" else t
-    return np.array(_in_odom(rec, g.frame_ids[gi], g.poses[gi], when)[0], np.float64)
+    try:
+        moved = _in_odom(rec, g.frame_ids[gi], g.poses[gi], when)
+    except TransformError:
+        return None
+    return np.array(moved[0], np.float64)
 
 
 def _nearest_cmd(rec: Recording, t: int, period: int) -> F64 | None:
