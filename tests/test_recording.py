@@ -258,3 +258,14 @@ def test_odom_future_matches_reference(steps, window, spacing):
     want = _odom_future_reference(pose, future, window, spacing)
     assert got.shape == want.shape
     assert np.allclose(got, want)
+
+
+def test_without_tf_the_odometry_is_odom_to_base(tmp_path):
+    path = scenario.write(tmp_path / "notf.bag", "ros1", tf_gap_s=(-1.0, 99.0), with_plan=False)
+    info = describe([path])
+    assert "scans from /scan" in info.replay
+    assert info.roles["tf"] is None
+    frames = list(open_recording([path]).ticks(10.0, plan="odom-future"))
+    assert len(frames) == 31
+    last = frames[-1]
+    assert last.scans[0].points[0] == pytest.approx([scenario.odom_x(3.0) + 0.2, 1.0])

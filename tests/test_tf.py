@@ -127,3 +127,15 @@ def test_lookup_many_matches_scalar_lookup(times):
             assert ok[i]
             assert np.allclose(poses[i, :2], want[:2], atol=1e-9)
             assert se2.angle_diff(poses[i, 2], want[2]) < 1e-9
+
+
+def test_transform_on_both_tf_and_tf_static_stays_static():
+    buf = TfBuffer.from_rows(
+        np.array([0, S, 2 * S, 0], np.int64),
+        ["base_link"] * 4,
+        ["laser"] * 4,
+        np.array([[0.3, 0, 0]] * 4, float),
+        [False, False, False, True],
+    )
+    assert buf.edges[0].static
+    assert np.allclose(buf.lookup("base_link", "laser", 100 * S), [0.3, 0, 0])

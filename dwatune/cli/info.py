@@ -100,7 +100,9 @@ def _tf_tree(frames: dict[str, dict[str, Any]]) -> Tree:
             if child in seen:
                 continue
             static = " [dim](static)[/dim]" if frames[child]["static"] else ""
-            grow(node.add(f"{child}{static}"), child, seen | {child})
+            others = frames[child].get("other_parents")
+            also = f" [yellow](also under {', '.join(others)}: ignored)[/yellow]" if others else ""
+            grow(node.add(f"{child}{static}{also}"), child, seen | {child})
 
     for root in sorted(set(children) - set(frames)):
         grow(tree.add(root), root, {root})

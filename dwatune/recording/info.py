@@ -89,7 +89,7 @@ def describe(
         receive: dict[str, list[int]] = {t: [] for t in src.topics}
         samples: dict[str, list[Any]] = {t: [] for t in src.topics}
         failed: dict[str, str] = {}
-        frames: dict[str, dict[str, Any]] = {}
+        frames: dict[tuple[str, str], list[int]] = {}
         # Every tf message is read for the frames; the fast decoder keeps that cheap.
         tf_topics = {t: src.fast_decoder(t) for t, m in src.topics.items() if m.msgtype == TF}
         for topic, t, data in src.raw(src.topics):
@@ -123,13 +123,29 @@ def describe(
 
 
 def _add_frames(
-    frames: dict[str, dict[str, Any]], parents: list[str], children: list[str], *, static: bool
+    frames: dict[tuple[str, str], list[int]],
+    parents: list[str],
+    children: list[str],
+    *,
+    static: bool,
 ) -> None:
+    """Count each (parent, child) transform: [how many, how many on /tf_static]."""
     for parent, child in zip(parents, children, strict=True):
-        entry = frames.setdefault(
-            frame_name(child), {"parent": frame_name(parent), "static": static, "count": 0}
-        )
-        entry["count"] += 1
+        entry = frames.setdefault((frame_name(parent), frame_name(child)), [0, 0])
+        entry[0] += 1
+        entry[1] += static
+
+
+def _tree(frames: dict[tuple[str, str], list[int]]) -> dict[str, dict[str, Any]]:
+    """Each child frame with the parent the tf buffer keeps (the most frequent one), whether
+    the transform is static, and the parents that are dropped."""
+    tree: dict[str, dict[str, Any]] = {}
+    for (parent, child), (count, static) in sorted(frames.items(), key=lambda kv: -kv[1][0]):
+        if child in tree:
+            tree[child]["other_parents"].append(parent)
+            continue
+        tree[child] = {"parent": parent, "static": static > 0, "count": count, "other_parents": []}
+    return dict(sorted(tree.items()))
 
 
 def _header_stats(samples: list[Any]) -> tuple[str | None, tuple[I64, I64]]:
@@ -153,13 +169,19 @@ def _summary(
     receive: dict[str, list[int]],
     samples: dict[str, list[Any]],
     failed: dict[str, str],
-    frames: dict[str, dict[str, Any]],
+    frame_counts: dict[tuple[str, str], list[int]],
 ) -> RecordingInfo:
     role_of: dict[str, list[str]] = {}
     for role, value in roles.as_dict().items():
         for topic in [value] if isinstance(value, str) else value or []:
             role_of.setdefault(topic, []).append(role)
     stats = {name: _header_stats(samples[name]) for name in src.topics}
+    frames = _tree(frame_counts)
+    links = {child: f["parent"] for child, f in frames.items()}
+    if roles.odom and samples[roles.odom]:
+        # the replay uses the odometry as odom -> base when tf lacks it
+        odom_msg = samples[roles.odom][0][1]
+        links.setdefault(frame_name(odom_msg.child_frame_id), frame_name(odom_msg.header.frame_id))
     stamped = {n: pair for n, (_, pair) in stats.items() if n != roles.tf_static}
     clock = measure_clock("header", stamped, roles.clock_preference())
     topics = []
@@ -196,8 +218,8 @@ def _summary(
         clock=_clock_summary(clock),
         topics=topics,
         roles=roles.as_dict(),
-        tf_frames=dict(sorted(frames.items())),
-        replay=_replay_hints(roles, topics, frames),
+        tf_frames=frames,
+        replay=_replay_hints(roles, topics, links),
     )
 
 
@@ -231,19 +253,17 @@ def _clock_summary(clock: Clock) -> dict[str, Any]:
     }
 
 
-def _connected(frames: dict[str, dict[str, Any]], a: str, b: str) -> bool:
+def _connected(links: dict[str, str], a: str, b: str) -> bool:
     def chain(f: str) -> list[str]:
         out = [f]
-        while out[-1] in frames and frames[out[-1]]["parent"] not in out:
-            out.append(frames[out[-1]]["parent"])
+        while out[-1] in links and links[out[-1]] not in out:
+            out.append(links[out[-1]])
         return out
 
     return bool(set(chain(a)) & set(chain(b)))
 
 
-def _replay_hints(
-    roles: Roles, topics: list[TopicInfo], frames: dict[str, dict[str, Any]]
-) -> list[str]:
+def _replay_hints(roles: Roles, topics: list[TopicInfo], links: dict[str, str]) -> list[str]:
     by_name = {t.name: t for t in topics}
     hints = []
     if roles.odom is None:
@@ -257,9 +277,9 @@ def _replay_hints(
         hints.append("no laser scans (sensor_msgs/LaserScan): name one with --scan-topic")
     for scan in roles.scans:
         frame = by_name[scan].frame_id
-        if odom_frame and frame and frame != odom_frame and frame not in frames:
+        if odom_frame and frame and frame != odom_frame and frame not in links:
             hints.append(f"scans {scan} in frame {frame!r}, which tf lacks: give --static-tf")
-        elif odom_frame and frame and not _connected(frames, frame, odom_frame):
+        elif odom_frame and frame and not _connected(links, frame, odom_frame):
             hints.append(f"scans {scan}: frame {frame!r} is not connected to {odom_frame!r} in tf")
         else:
             hints.append(f"scans from {scan}")

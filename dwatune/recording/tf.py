@@ -21,7 +21,6 @@ from dwatune.geometry import compose, interpolate_pose, inverse
 from dwatune.recording.streams import F64, I64
 
 log = logging.getLogger(__name__)
-_IDENTITY = np.zeros(3)
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,25 +59,6 @@ class Edge:
         ok = (t_ns >= times[0] - tolerance_ns) & (t_ns <= times[last] + tolerance_ns)
         return poses, ok
 
-    def _row(self, i: int) -> F64:
-        return np.asarray(self.poses[i], np.float64)
-
-    def at(self, t_ns: int, tolerance_ns: int) -> F64 | None:
-        """The transform at ``t_ns``, or None when ``t_ns`` is too far outside the known times."""
-        times = self.times
-        last = times.shape[0] - 1
-        if self.static:
-            return self._row(last)
-        i = int(np.searchsorted(times, t_ns, side="left"))
-        if i > last:
-            return self._row(last) if t_ns - times[last] <= tolerance_ns else None
-        if times[i] == t_ns:
-            return self._row(i)
-        if i == 0:
-            return self._row(0) if times[0] - t_ns <= tolerance_ns else None
-        ratio = (t_ns - times[i - 1]) / (times[i] - times[i - 1])
-        return interpolate_pose(self.poses[i - 1], self.poses[i], float(ratio))
-
 
 class TfBuffer:
     """The tf tree of a recording; :meth:`lookup` answers "where is frame A in frame B at t"."""
@@ -101,20 +81,23 @@ class TfBuffer:
         """Build the tree from one row per transform (time on the replay's clock).
 
         A child published under several parents keeps the parent it has most often (tf2 would
-        flip between them); the others are dropped with a warning.
+        flip between them); the others are dropped with a warning. A transform that is on
+        ``/tf_static`` at least once is static, with its latest static value.
         """
-        groups: dict[tuple[str, str, bool], list[int]] = {}
-        for i, key in enumerate(zip(parent, child, static, strict=True)):
+        groups: dict[tuple[str, str], list[int]] = {}
+        for i, key in enumerate(zip(parent, child, strict=True)):
             groups.setdefault(key, []).append(i)
-        counts = Counter({k: len(v) for k, v in groups.items()})
+        is_static = np.asarray(static, dtype=bool)
         edges: dict[str, Edge] = {}
-        for (par, chi, stat), _ in counts.most_common():
+        for (par, chi), _ in Counter({k: len(v) for k, v in groups.items()}).most_common():
             if chi in edges:
-                log.warning(
-                    "tf: frame %s also has parent %s; keeping %s", chi, par, edges[chi].parent
-                )
+                kept = edges[chi].parent
+                log.warning("tf: frame %s also has parent %s; keeping %s", chi, par, kept)
                 continue
-            idx = np.asarray(groups[(par, chi, stat)], np.int64)
+            idx = np.asarray(groups[(par, chi)], np.int64)
+            stat = bool(is_static[idx].any())
+            if stat:
+                idx = idx[is_static[idx]]
             order = idx[np.argsort(times[idx], kind="stable")]
             edges[chi] = Edge(par, chi, stat, times[order], poses[order])
         return cls(list(edges.values()), tolerance_ns=tolerance_ns)
@@ -148,21 +131,21 @@ class TfBuffer:
             chain.append(edge.parent)
         return chain
 
-    def _in_ancestor(self, frame: str, ancestor: str, t_ns: int, ends: tuple[str, str]) -> F64:
-        pose = _IDENTITY
+    def _walk(
+        self, frame: str, ancestor: str, t_ns: I64
+    ) -> tuple[F64, NDArray[np.bool_], Edge | None]:
+        """Pose of ``frame`` in ``ancestor`` at each time, which times are known, and the
+        first edge that is not known at some of them."""
+        pose, ok, failed = np.zeros((t_ns.shape[0], 3)), np.ones(t_ns.shape[0], dtype=bool), None
         while frame != ancestor:
             edge = self._edges[frame]
-            step = edge.at(t_ns, self.tolerance_ns)
-            if step is None:
-                lo, hi = edge.times[0] / 1e9, edge.times[-1] / 1e9
-                msg = (
-                    f"no transform from {ends[1]!r} to {ends[0]!r} at t={t_ns / 1e9:.3f} s: "
-                    f"{edge.parent!r} -> {edge.child!r} is known only from {lo:.3f} to {hi:.3f} s"
-                )
-                raise TransformError(msg)
+            step, known = edge.at_many(t_ns, self.tolerance_ns)
+            if failed is None and not known.all():
+                failed = edge
+            ok &= known
             pose = compose(step, pose)
             frame = edge.parent
-        return pose
+        return pose, ok, failed
 
     def require_connected(self, target: str, source: str) -> str:
         """The nearest frame above both ``target`` and ``source`` in the tree.
@@ -186,32 +169,26 @@ class TfBuffer:
     def lookup_many(self, target: str, source: str, t_ns: I64) -> tuple[F64, NDArray[np.bool_]]:
         """:meth:`lookup` at many times at once: poses (N, 3) and which are known.
 
-        Rows that are not known hold interpolated garbage; :meth:`lookup` at such a time
+        Rows that are not known hold the nearest transforms; :meth:`lookup` at such a time
         raises the error that explains why.
 
         Raises:
             TransformError: The frames are not connected.
         """
+        poses, ok, _ = self._lookup(target, source, t_ns)
+        return poses, ok
+
+    def _lookup(
+        self, target: str, source: str, t_ns: I64
+    ) -> tuple[F64, NDArray[np.bool_], Edge | None]:
         target, source = target.lstrip("/"), source.lstrip("/")
-        n = t_ns.shape[0]
         if target == source:
-            return np.zeros((n, 3)), np.ones(n, dtype=bool)
+            return np.zeros((t_ns.shape[0], 3)), np.ones(t_ns.shape[0], dtype=bool), None
         common = self.require_connected(target, source)
-        ok = np.ones(n, dtype=bool)
-
-        def in_common(frame: str) -> F64:
-            nonlocal ok
-            pose = np.zeros((n, 3))
-            while frame != common:
-                edge = self._edges[frame]
-                step, known = edge.at_many(t_ns, self.tolerance_ns)
-                ok &= known
-                pose = compose(step, pose)
-                frame = edge.parent
-            return pose
-
-        source_pose, target_pose = in_common(source), in_common(target)
-        return compose(inverse(target_pose), source_pose), ok
+        in_source, ok_source, failed_source = self._walk(source, common, t_ns)
+        in_target, ok_target, failed_target = self._walk(target, common, t_ns)
+        pose = compose(inverse(in_target), in_source)
+        return pose, ok_source & ok_target, failed_source or failed_target
 
     def lookup(self, target: str, source: str, t_ns: int) -> F64:
         """The pose of frame ``source`` in frame ``target`` at ``t_ns`` (``[x, y, yaw]``).
@@ -222,11 +199,14 @@ class TfBuffer:
             TransformError: The frames are not connected, or a transform between them is not
                 known near ``t_ns``.
         """
-        target, source = target.lstrip("/"), source.lstrip("/")
-        if target == source:
-            return _IDENTITY.copy()
-        common = self.require_connected(target, source)
-        ends = (target, source)
-        in_common_source = self._in_ancestor(source, common, t_ns, ends)
-        in_common_target = self._in_ancestor(target, common, t_ns, ends)
-        return compose(inverse(in_common_target), in_common_source)
+        poses, ok, failed = self._lookup(target, source, np.array([t_ns], np.int64))
+        if not ok[0]:
+            assert failed is not None
+            lo, hi = failed.times[0] / 1e9, failed.times[-1] / 1e9
+            msg = (
+                f"no transform from {source.lstrip('/')!r} to {target.lstrip('/')!r} at "
+                f"t={t_ns / 1e9:.3f} s: {failed.parent!r} -> {failed.child!r} is known only "
+                f"from {lo:.3f} to {hi:.3f} s"
+            )
+            raise TransformError(msg)
+        return np.asarray(poses[0], np.float64)
