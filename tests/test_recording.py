@@ -155,6 +155,12 @@ def test_split_bags_read_as_one_recording(tmp_path):
                            child_frame_id="base_link", pose=(k, 0, 0), twist=(1, 0, 0))  # fmt: skip
     groups = group_recordings([second, first, tmp_path / "other.bag"])
     assert groups == [(first, second), (tmp_path / "other.bag",)]
+    # runs that do not follow on in time are separate recordings, whatever their names
+    later = tmp_path / "run_2.bag"
+    with RecordingWriter(later, "ros1") as w:
+        w.odometry("/odom", DELTA + 3600 * S, stamp_ns=3600 * S, frame_id="odom",
+                   child_frame_id="base_link", pose=(0, 0, 0), twist=(0, 0, 0))  # fmt: skip
+    assert group_recordings([first, second, later]) == [(first, second), (later,)]
     rec = open_recording(groups[0])
     assert rec.require_odom().stream.pose[:, 0].tolist() == list(range(10))
     frames = list(rec.ticks(1.0, plan="none", require_scans=False))

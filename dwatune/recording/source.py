@@ -23,6 +23,7 @@ from typing import Any, Literal
 
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
+from rosbags.rosbag1 import Reader as Reader1
 from rosbags.rosbag1 import ReaderError as Reader1Error
 from rosbags.rosbag2 import ReaderError as Reader2Error
 from rosbags.serde import SerdeError
@@ -382,17 +383,52 @@ class _McapIter:
 
 
 _SPLIT = re.compile(r"^(?P<stem>.+)_(?P<index>\d+)\.bag$")
+# rosbag record --split starts the next part right where the last one ended.
+_SPLIT_GAP_NS = 5_000_000_000
+
+
+def _bag_span(path: Path) -> tuple[int, int] | None:
+    """First and last message times of a ROS 1 bag, or None if it does not open."""
+    try:
+        with Reader1(path) as bag:
+            return (bag.start_time, bag.end_time) if bag.message_count else None
+    except _READ_ERRORS:
+        return None
 
 
 def group_recordings(paths: Sequence[Path]) -> list[tuple[Path, ...]]:
-    """Group command-line paths into recordings: the parts ``name_0.bag``, ``name_1.bag``, ...
-    of a split ROS 1 recording form one; every other path is a recording of its own.
+    """Group command-line paths into recordings.
 
-    Order follows the first appearance of each recording; split parts are sorted by index.
+    ``name_0.bag``, ``name_1.bag``, ... form one recording when their indices are consecutive
+    and each part starts within a few seconds of the previous one's end, as ``rosbag record
+    --split`` writes them; any other path, or a part that does not follow on, is a recording
+    of its own. Order follows the first appearance of each recording.
     """
-    groups: dict[str, list[tuple[int, Path]]] = {}
+    stems: dict[str, list[tuple[int, Path]]] = {}
+    order: list[str] = []
     for path in paths:
         m = _SPLIT.match(path.name)
         key = str(path.parent / m.group("stem")) if m else f"\0{path}"
-        groups.setdefault(key, []).append((int(m.group("index")) if m else 0, path))
-    return [tuple(p for _, p in sorted(parts)) for parts in groups.values()]
+        if key not in stems:
+            order.append(key)
+        stems.setdefault(key, []).append((int(m.group("index")) if m else 0, path))
+    groups: list[tuple[Path, ...]] = []
+    for key in order:
+        parts = sorted(stems[key])
+        current = [parts[0]]
+        for part in parts[1:]:
+            if not _follows(current[-1], part):
+                groups.append(tuple(p for _, p in current))
+                current = []
+            current.append(part)
+        groups.append(tuple(p for _, p in current))
+    return groups
+
+
+def _follows(previous: tuple[int, Path], part: tuple[int, Path]) -> bool:
+    if part[0] != previous[0] + 1:
+        return False
+    before, after = _bag_span(previous[1]), _bag_span(part[1])
+    if before is None or after is None:
+        return False
+    return -_SPLIT_GAP_NS <= after[0] - before[1] <= _SPLIT_GAP_NS
