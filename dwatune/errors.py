@@ -24,3 +24,7 @@ class ProfileError(DwatuneError):
 
 class PlannerError(DwatuneError):
     """A planner cannot be found or built."""
+
+
+class UsageError(DwatuneError):
+    """A command-line value is out of range, or an output cannot be written."""

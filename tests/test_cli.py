@@ -34,7 +34,7 @@ def test_info_prints_topics_roles_and_frames(recording):
 def test_info_json(recording):
     result = run("info", "--json", recording)
     assert result.exit_code == 0, result.output
-    data = json.loads(result.stdout)
+    [data] = json.loads(result.stdout)
     assert data["roles"]["odom"] == "/odom"
     assert data["roles"]["scans"] == ["/scan"]
     counts = {t["name"]: t["count"] for t in data["topics"]}
@@ -157,7 +157,7 @@ def test_python_m_dwatune_in_a_real_process(tmp_path):
         text=True,
         check=True,
     )
-    assert json.loads(ok.stdout)["format"] == "mcap-ros2"
+    assert json.loads(ok.stdout)[0]["format"] == "mcap-ros2"
 
 
 @pytest.mark.parametrize("name", ["door_ridgeback.bag", "door_ridgeback.mcap"])
@@ -169,3 +169,16 @@ def test_corrupt_chunk_part_way_is_one_line(tmp_path, name):
     corrupt = tmp_path / name
     corrupt.write_bytes(bytes(data))
     _one_line_error(run("ticks", corrupt), name, "damaged")
+
+
+def test_bad_option_values_are_one_line(tmp_path):
+    path = scenario.write(tmp_path / "s.bag", "ros1")
+    _one_line_error(run("ticks", path, "--from", "nan"), "--from nan")
+    _one_line_error(run("ticks", path, "--from", "2", "--to", "1"), "--to 1.0 must be after")
+    _one_line_error(run("ticks", path, "--clock", "wall"), "--clock 'wall'")
+    _one_line_error(run("ticks", path, "--plan", "straight"), "--plan 'straight'")
+    _one_line_error(run("ticks", path, "--out", "/proc/no/such/t.csv"), "--out", "cannot write")
+    _one_line_error(run("ticks", path, "--static-tf", "a,b,nan,0,0"), "must be finite")
+    late = run("ticks", path, "--from", "50")
+    _one_line_error(late, "--from/--to ask for 50.000", "from 0.500 to 3.000 s after the start")
+    assert run("ticks", path, "--rows", "-1").exit_code == 2

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from dwatune.errors import RecordingError
+from dwatune.errors import UsageError
 from dwatune.recording import ReadOptions
 
 Recordings = Annotated[
@@ -41,7 +42,8 @@ StaticTf = Annotated[
     list[str] | None,
     typer.Option(
         "--static-tf",
-        help="A transform the recording lacks, as PARENT,CHILD,X,Y,YAW (metres, radians).",
+        help="A transform the recording lacks, as PARENT,CHILD,X,Y,YAW (metres, radians); "
+        "used only where the recording has no transform for CHILD.",
     ),
 ]
 TfTolerance = Annotated[
@@ -75,7 +77,7 @@ def parse_static_tf(values: list[str] | None) -> dict[tuple[str, str], tuple[flo
     """Parse ``PARENT,CHILD,X,Y,YAW`` strings.
 
     Raises:
-        RecordingError: A value is not in that form.
+        UsageError: A value is not in that form.
     """
     out: dict[tuple[str, str], tuple[float, float, float]] = {}
     for value in values or []:
@@ -85,7 +87,10 @@ def parse_static_tf(values: list[str] | None) -> dict[tuple[str, str], tuple[flo
             x, y, yaw = (float(p) for p in parts[2:])
         except (ValueError, IndexError):
             msg = f"--static-tf {value!r}: expected PARENT,CHILD,X,Y,YAW (base_link,laser,0.3,0,0)"
-            raise RecordingError(msg) from None
+            raise UsageError(msg) from None
+        if not all(math.isfinite(v) for v in (x, y, yaw)):
+            msg = f"--static-tf {value!r}: X, Y and YAW must be finite numbers"
+            raise UsageError(msg)
         out[(parent, child)] = (x, y, yaw)
     return out
 

@@ -18,7 +18,9 @@ from dwatune.recording.source import group_recordings
 def command(
     ctx: typer.Context,
     recordings: o.Recordings,
-    json_out: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    json_out: Annotated[
+        bool, typer.Option("--json", help="Print a JSON list, one object per recording.")
+    ] = False,
     distro: o.Distro = None,
     odom_topic: o.OdomTopic = None,
     scan_topic: o.ScanTopic = None,
@@ -38,8 +40,7 @@ def command(
             for paths in group_recordings(recordings)
         ]
     if json_out:
-        data = [i.as_dict() for i in infos]
-        typer.echo(json.dumps(data[0] if len(data) == 1 else data, indent=2))
+        typer.echo(json.dumps([i.as_dict() for i in infos], indent=2))
         return
     for info in infos:
         _print(info)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated
 
@@ -11,7 +12,7 @@ from rich.table import Table
 
 from dwatune.cli import _options as o
 from dwatune.cli._common import stdout, user_errors
-from dwatune.errors import RecordingError
+from dwatune.errors import UsageError
 from dwatune.recording import open_recording
 from dwatune.recording.load import PlanSource
 from dwatune.recording.source import group_recordings
@@ -34,7 +35,7 @@ def command(
     out: Annotated[
         Path | None, typer.Option(help="Write every tick to this .parquet or .csv file.")
     ] = None,
-    rows: Annotated[int, typer.Option(help="How many ticks to print.")] = 10,
+    rows: Annotated[int, typer.Option(min=0, help="How many ticks to print.")] = 10,
     no_scans: Annotated[bool, typer.Option("--no-scans", help="Do not require scans.")] = False,
     distro: o.Distro = None,
     clock: o.ClockOpt = "header",
@@ -48,16 +49,11 @@ def command(
 ) -> None:
     """Resample a recording at the controller frequency and show what each tick holds."""
     with user_errors(ctx):
-        if plan not in ("recorded", "odom-future", "none"):
-            msg = f"--plan {plan!r}: expected 'recorded', 'odom-future' or 'none'"
-            raise RecordingError(msg)
-        if out is not None and out.suffix not in (".parquet", ".csv"):
-            msg = f"--out {out}: expected a .parquet or .csv file name"
-            raise RecordingError(msg)
+        _check_values(plan, clock, out, from_s, to_s)
         groups = group_recordings(recording)
         if len(groups) != 1:
             msg = f"ticks reads one recording at a time, got {len(groups)}"
-            raise RecordingError(msg)
+            raise UsageError(msg)
         overrides = o.topic_overrides(odom_topic, scan_topic, plan_topic, cmd_topic, goal_topic)
         options = o.read_options(
             distro=distro,
@@ -77,13 +73,43 @@ def command(
             end_ns=None if to_s is None else origin + round(to_s * 1e9),
         )
         table = ticks_table(frames, origin)
-    if out is not None:
+        if out is not None:
+            _write(table, out)
+    _print(rec.name, table, rows, out)
+
+
+def _check_values(
+    plan: str, clock: str, out: Path | None, from_s: float | None, to_s: float | None
+) -> None:
+    """Reject bad option values before the recording is read."""
+    if plan not in ("recorded", "odom-future", "none"):
+        msg = f"--plan {plan!r}: expected 'recorded', 'odom-future' or 'none'"
+        raise UsageError(msg)
+    if clock not in ("header", "receive"):
+        msg = f"--clock {clock!r}: expected 'header' or 'receive'"
+        raise UsageError(msg)
+    if out is not None and out.suffix not in (".parquet", ".csv"):
+        msg = f"--out {out}: expected a .parquet or .csv file name"
+        raise UsageError(msg)
+    for name, value in (("--from", from_s), ("--to", to_s)):
+        if value is not None and not (math.isfinite(value) and value >= 0):
+            msg = f"{name} {value}: expected seconds after the recording's start (>= 0)"
+            raise UsageError(msg)
+    if from_s is not None and to_s is not None and to_s <= from_s:
+        msg = f"--to {to_s} must be after --from {from_s}"
+        raise UsageError(msg)
+
+
+def _write(table: pd.DataFrame, out: Path) -> None:
+    try:
         out.parent.mkdir(parents=True, exist_ok=True)
         if out.suffix == ".csv":
             table.to_csv(out, index=False)
         else:
             table.to_parquet(out, index=False)
-    _print(rec.name, table, rows, out)
+    except OSError as err:
+        msg = f"--out {out}: cannot write it: {err.strerror or err}"
+        raise UsageError(msg) from err
 
 
 def _print(name: str, table: pd.DataFrame, rows: int, out: Path | None) -> None:

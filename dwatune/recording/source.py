@@ -63,6 +63,8 @@ _READ_ERRORS: tuple[type[Exception], ...] = (
     UnicodeDecodeError,
     *_decompress_errors(),
 )
+# The standard ROS 1 tf2_msgs/TFMessage, which rosbags' noetic typestore does not carry.
+ROS1_TFMESSAGE = "geometry_msgs/TransformStamped[] transforms"
 _REPAIR: dict[str, str] = {
     "ros1-bag": "if the recording was cut short, `rosbag reindex` may repair it",
     "ros2-sqlite3": "if the recording was cut short, `ros2 bag reindex` may repair it",
@@ -146,8 +148,8 @@ class Source:
             return None
         ros1 = not self._cdr
         reference = distro_store("noetic" if ros1 else "humble")
-        if meta.msgtype not in reference.fielddefs:
-            reference.register({meta.msgtype: self.typestore.fielddefs[meta.msgtype]})
+        if ros1:
+            reference.register(get_types_from_msg(ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage"))
         version = 1 if ros1 else 2
         mine = self.typestore.generate_msgdef(meta.msgtype, ros_version=version)
         if mine != reference.generate_msgdef(meta.msgtype, ros_version=version):

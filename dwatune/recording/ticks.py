@@ -56,17 +56,26 @@ def _span(
             raise RecordingError(msg)
         firsts.append(int(rec.plan.t[0]))
     lo, hi = max(firsts), min(lasts)
-    if start is not None:
-        lo = max(lo, start)
-    if end is not None:
-        hi = min(hi, end)
+    inputs = (
+        ["odometry"]
+        + (["scans"] if require_scans else [])
+        + (["plan"] if plan == "recorded" else [])
+    )
+    needed = ", ".join(inputs)
     if hi < lo:
+        msg = f"{rec.name}: the inputs ({needed}) never overlap in time"
+        raise RecordingError(msg)
+    want_lo = lo if start is None else start
+    want_hi = hi if end is None else end
+    if want_lo > want_hi or want_lo > hi or want_hi < lo:
+        origin = rec.start_ns
         msg = (
-            f"{rec.name}: the inputs never overlap in time: odometry, scans and plan are all "
-            f"present only from {lo / 1e9:.3f} s to {hi / 1e9:.3f} s"
+            f"{rec.name}: --from/--to ask for {(want_lo - origin) / 1e9:.3f} to "
+            f"{(want_hi - origin) / 1e9:.3f} s, but the inputs ({needed}) are all present only "
+            f"from {(lo - origin) / 1e9:.3f} to {(hi - origin) / 1e9:.3f} s after the start"
         )
         raise RecordingError(msg)
-    return lo, hi
+    return max(lo, want_lo), min(hi, want_hi)
 
 
 @dataclass(slots=True)

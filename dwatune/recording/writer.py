@@ -35,6 +35,7 @@ from rosbags.typesys.msg import denormalize_msgtype
 from rosbags.typesys.store import Typestore
 
 from dwatune.errors import RecordingError
+from dwatune.recording.source import ROS1_TFMESSAGE
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Msg, Msgarg
@@ -47,8 +48,6 @@ LATCHED_TOPICS = frozenset({"/tf_static", "/map"})
 
 # rosbags requires a type hash; a type without a definition has none to compute.
 _UNKNOWN_RIHS01 = "RIHS01_" + "0" * 64
-# ROS 1 tf2_msgs is not in rosbags' noetic store.
-_ROS1_TFMESSAGE = "geometry_msgs/TransformStamped[] transforms"
 _MCAP, _SQLITE3 = rosbag2.StoragePlugin.MCAP, rosbag2.StoragePlugin.SQLITE3
 _ZSTD = rosbag2.CompressionFormat.ZSTD
 
@@ -213,7 +212,7 @@ class RecordingWriter:
             Stores.ROS1_NOETIC if self._ros1 else Stores.ROS2_HUMBLE
         )
         if self._ros1:
-            self._store.register(get_types_from_msg(_ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage"))
+            self._store.register(get_types_from_msg(ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage"))
         self._topics: dict[str, str] = {}
         self._seq: dict[str, int] = {}
         self._sink: _BagSink | _McapSink | None = None
