@@ -275,3 +275,41 @@ def test_without_tf_the_odometry_is_odom_to_base(tmp_path):
     assert len(frames) == 31
     last = frames[-1]
     assert last.scans[0].points[0] == pytest.approx([scenario.odom_x(3.0) + 0.2, 1.0])
+
+
+def _nan_recording(path, *, odom_nan=False, tf_nan=False, plan_nan=False):
+    from dwatune.recording.writer import RecordingWriter
+
+    with RecordingWriter(path, "ros1", finite=False) as w:
+        w.tf("/tf_static", S, [(S, "base_link", "laser", (0.0, 0.0, 0.0))])
+        for k in range(10):
+            t = S + k * S // 10
+            bad = k == 5
+            x = math.nan if bad and odom_nan else 0.1 * k
+            w.odometry("/odom", t, stamp_ns=t, frame_id="odom", child_frame_id="base_link",
+                       pose=(x, 0, 0), twist=(1, 0, 0))  # fmt: skip
+            tf_x = math.nan if bad and tf_nan else 0.1 * k
+            w.tf("/tf", t, [(t, "odom", "base_link", (tf_x, 0.0, 0.0))])
+            ranges = [1.0, math.nan, math.inf, -math.inf, 0.01, 50.0]
+            beams = {"angle_min": 0.0, "angle_increment": 0.1, "range_min": 0.05}
+            w.laser_scan(
+                "/scan", t, stamp_ns=t, frame_id="laser", range_max=10.0, ranges=ranges, **beams
+            )
+            plan = [(0.0, 0.0, 0.0), (math.nan if bad and plan_nan else 1.0, 0.0, 0.0)]
+            w.path("/plan", t, stamp_ns=t, frame_id="odom", poses=plan)
+    return path
+
+
+def test_nan_values(tmp_path):
+    clean = open_recording([_nan_recording(tmp_path / "clean.bag")])
+    frame = list(clean.ticks(10.0))[-1]
+    # NaN, inf, too short and too long beams are no returns, as REP 117 says
+    assert frame.scans[0].points == pytest.approx(np.array([[0.9 + 1.0, 0.0]]))
+    with pytest.raises(RecordingError, match=r"odom.bag: /odom has 1 NaN or infinite pose"):
+        open_recording([_nan_recording(tmp_path / "odom.bag", odom_nan=True)])
+    with pytest.raises(RecordingError, match=r"plan.bag: /plan message 5 has NaN"):
+        open_recording([_nan_recording(tmp_path / "plan.bag", plan_nan=True)])
+    # a NaN transform is dropped as tf2 does; its neighbours interpolate over it
+    rec = open_recording([_nan_recording(tmp_path / "tf.bag", tf_nan=True)])
+    assert rec.tf.edges[0].times.shape[0] + rec.tf.edges[1].times.shape[0] == 10
+    assert len(list(rec.ticks(10.0))) == 10

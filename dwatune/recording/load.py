@@ -242,6 +242,13 @@ def _assemble(
     if odom is not None:
         _check_finite(name, odom.stream.topic, odom.stream.pose, "pose")
         _check_finite(name, odom.stream.topic, odom.stream.twist, "twist")
+    for topic in (roles.plan, roles.goal):
+        for k, poses in enumerate(streams[topic].poses if topic in streams else ()):
+            if not np.isfinite(poses).all():
+                msg = f"{name}: {topic} message {k} has NaN or infinite poses; expected finite"
+                raise RecordingError(msg)
+    if cmd := streams.get(roles.cmd or ""):
+        _check_finite(name, cmd.topic, cmd.twist, "twist")
     tfs = {t: streams[t] for t in (roles.tf, roles.tf_static) if t}
     tf = _tf_buffer(tfs, clock, opts, odom)
     if "scans" not in opts.topics:
@@ -272,8 +279,8 @@ def _check_finite(name: str, topic: str, values: np.ndarray[Any, Any], what: str
     bad = ~np.isfinite(values).all(axis=1)
     if bad.any():
         msg = (
-            f"{name}: {topic} has {int(bad.sum())} messages with a NaN or infinite {what} "
-            f"(first at message {int(np.argmax(bad))}); the odometry must be finite"
+            f"{name}: {topic} has {int(bad.sum())} NaN or infinite {what} values "
+            f"(first in row {int(np.argmax(bad))}); expected finite numbers"
         )
         raise RecordingError(msg)
 
@@ -293,11 +300,8 @@ def _tf_buffer(
     poses = [s.pose for s in tfs]
     if odom is not None:
         o = odom.stream
-        frame, base = (
-            (o.frame_id or "odom").lstrip("/"),
-            (o.child_frame_id or "base_link").lstrip("/"),
-        )
-        if not any(c == base for c in child):
+        frame, base = o.frame_id or "odom", o.child_frame_id or "base_link"
+        if base not in child:
             times.append(odom.t)
             parent += [frame] * len(odom.t)
             child += [base] * len(odom.t)
@@ -306,7 +310,18 @@ def _tf_buffer(
     tolerance = int(opts.tf_tolerance_s * 1e9)
     if not parent:
         return TfBuffer([], tolerance_ns=tolerance).with_defaults(opts.static_tf)
+    all_poses = np.concatenate(poses)
+    finite = np.isfinite(all_poses).all(axis=1)
+    if not finite.all():
+        # tf2 rejects NaN transforms (TF_NAN_INPUT) and keeps the rest; so does this buffer
+        log.warning("tf: %d transforms with NaN or inf values ignored", int((~finite).sum()))
+    keep = np.flatnonzero(finite)
     buffer = TfBuffer.from_rows(
-        np.concatenate(times), parent, child, np.concatenate(poses), static, tolerance_ns=tolerance
+        np.concatenate(times)[keep],
+        [parent[i] for i in keep],
+        [child[i] for i in keep],
+        all_poses[keep],
+        [static[i] for i in keep],
+        tolerance_ns=tolerance,
     )
     return buffer.with_defaults(opts.static_tf)

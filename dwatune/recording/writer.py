@@ -180,9 +180,9 @@ class _McapSink:
     abort = close
 
 
-def _pose(value: ArrayLike, what: str) -> tuple[float, float, float]:
+def _pose(value: ArrayLike, what: str, finite: bool = True) -> tuple[float, float, float]:
     arr = np.asarray(value, dtype=np.float64)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+    if arr.shape != (3,) or (finite and not np.all(np.isfinite(arr))):
         raise RecordingError(f"{what} must be 3 finite numbers (x, y, yaw), got {value!r}")
     return float(arr[0]), float(arr[1]), float(arr[2])
 
@@ -193,10 +193,14 @@ class RecordingWriter:
     ``fmt`` picks the container (see :data:`Format`). The path must not exist. Connections are
     made at the first message of a topic; a topic keeps the type of its first message. With
     ``with_definitions=False`` (ROS 2 bags only) no message definitions are stored, as in
-    Humble-era bags, so readers must know the types from a distro's typestore.
+    Humble-era bags, so readers must know the types from a distro's typestore. With
+    ``finite=False`` poses and twists may hold NaN or inf, to write the bad data that robots
+    sometimes record.
     """
 
-    def __init__(self, path: Path, fmt: Format, *, with_definitions: bool = True) -> None:
+    def __init__(
+        self, path: Path, fmt: Format, *, with_definitions: bool = True, finite: bool = True
+    ) -> None:
         if fmt not in FORMATS:
             raise RecordingError(f"unknown recording format {fmt!r}; expected one of {FORMATS}")
         if not with_definitions and fmt not in ("ros2-sqlite3", "ros2-mcap"):
@@ -208,6 +212,7 @@ class RecordingWriter:
         self.format = fmt
         self._ros1 = fmt in ("ros1", "mcap-ros1")
         self._with_definitions = with_definitions
+        self._finite = finite
         self._store: Typestore = get_typestore(
             Stores.ROS1_NOETIC if self._ros1 else Stores.ROS2_HUMBLE
         )
@@ -342,7 +347,7 @@ class RecordingWriter:
         """Write a tf2_msgs/TFMessage of ``(stamp_ns, parent, child, (x, y, yaw))`` transforms."""
         items: list[Msg] = []
         for stamp_ns, parent, child, pose in transforms:
-            x, y, yaw = _pose(pose, f"{topic} transform {parent}->{child}")
+            x, y, yaw = _pose(pose, f"{topic} transform {parent}->{child}", self._finite)
             shift = self._new("geometry_msgs/msg/Vector3", x=x, y=y, z=0.0)
             turn = self._quaternion(yaw)
             tf = self._new("geometry_msgs/msg/Transform", translation=shift, rotation=turn)
@@ -416,14 +421,14 @@ class RecordingWriter:
         return self._new("geometry_msgs/msg/Quaternion", x=0.0, y=0.0, z=z, w=w)
 
     def _pose(self, value: ArrayLike) -> Msg:
-        x, y, yaw = _pose(value, "pose")
+        x, y, yaw = _pose(value, "pose", self._finite)
         position = self._new("geometry_msgs/msg/Point", x=x, y=y, z=0.0)
         return self._new(
             "geometry_msgs/msg/Pose", position=position, orientation=self._quaternion(yaw)
         )
 
     def _twist(self, value: ArrayLike) -> Msg:
-        vx, vy, wz = _pose(value, "twist")
+        vx, vy, wz = _pose(value, "twist", self._finite)
         linear = self._new("geometry_msgs/msg/Vector3", x=vx, y=vy, z=0.0)
         angular = self._new("geometry_msgs/msg/Vector3", x=0.0, y=0.0, z=wz)
         return self._new("geometry_msgs/msg/Twist", linear=linear, angular=angular)
