@@ -313,3 +313,22 @@ def test_nan_values(tmp_path):
     rec = open_recording([_nan_recording(tmp_path / "tf.bag", tf_nan=True)])
     assert rec.tf.edges[0].times.shape[0] + rec.tf.edges[1].times.shape[0] == 10
     assert len(list(rec.ticks(10.0))) == 10
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.lists(st.integers(0, 1000), max_size=30).map(sorted),
+    st.lists(st.integers(-50, 1050), min_size=1, max_size=30),
+    st.integers(0, 100),
+)
+def test_tick_index_lookups_match_plain_loops(times, at, within):
+    from dwatune.recording.ticks import _latest_many, _nearest_many
+
+    t, a = np.asarray(times, np.int64), np.asarray(at, np.int64)
+    latest = [max((i for i, x in enumerate(times) if x <= q), default=-1) for q in at]
+    assert _latest_many(t, a) == latest
+    nearest = []
+    for q in at:
+        best = min(range(len(times)), key=lambda i: (abs(times[i] - q), times[i], -i), default=-1)
+        nearest.append(best if best >= 0 and abs(times[best] - q) <= within else -1)
+    assert _nearest_many(t, a, within) == nearest

@@ -27,11 +27,6 @@ if TYPE_CHECKING:
     from dwatune.recording.load import PlanSource, Recording, Timed
 
 
-def _latest(t: I64, at: int) -> int:
-    """Index of the last time at or before ``at`` (-1 if none)."""
-    return int(np.searchsorted(t, at, side="right")) - 1
-
-
 def _span(
     rec: Recording, plan: PlanSource, require_scans: bool, start: int | None, end: int | None
 ) -> tuple[int, int]:
@@ -224,6 +219,28 @@ def _goal_connected(rec: Recording) -> bool:
     return True
 
 
+def _latest_many(t: I64, at: I64) -> list[int]:
+    """For each of ``at``, the index of the last time at or before it (-1 if none)."""
+    return (np.searchsorted(t, at, side="right") - 1).tolist()  # type: ignore[no-any-return]
+
+
+def _nearest_many(times: I64, at: I64, within: int) -> list[int]:
+    """For each of ``at``, the index of the nearest time if it is ``within`` ns (else -1):
+    the earlier time when two are as near, the last message of several at the same time."""
+    if times.shape[0] == 0:
+        return [-1] * at.shape[0]
+    j = np.searchsorted(times, at)
+    before = np.clip(j - 1, 0, times.shape[0] - 1)
+    after = np.searchsorted(times, times[np.clip(j, 0, times.shape[0] - 1)], side="right") - 1
+    nearer = np.abs(times[after] - at) < np.abs(times[before] - at)
+    pick = np.where((j == 0) | nearer, after, before)
+    return np.where(np.abs(times[pick] - at) <= within, pick, -1).tolist()  # type: ignore[no-any-return]
+
+
+# Tick times are resolved to message indices this many at a time: vectorised, bounded memory.
+_BLOCK = 1024
+
+
 def _generate(
     rec: Recording,
     movers: list[_ScanMover],
@@ -238,52 +255,60 @@ def _generate(
     o = rec.require_odom()
     scan_cache: list[tuple[int, Scan | None]] = [(-1, None) for _ in movers]
     plan_cache: tuple[int, Path2D | None] = (-1, None)
-    for k in range(n):
-        t = lo + k * period
-        i = _latest(o.t, t)
-        pose = o.stream.pose[i]
-        scans: list[Scan] = []
-        for j, mover in enumerate(movers):
-            si = _latest(mover.timed.t, t)
-            if si < 0:
-                continue
-            if scan_cache[j][0] != si:
-                scan_cache[j] = (si, mover.scan(si))
-            cached = scan_cache[j][1]
-            if cached is not None:
-                scans.append(cached)
-        path: Path2D | None = None
-        if plan == "recorded" and rec.plan is not None:
-            pi = _latest(rec.plan.t, t)
-            if pi >= 0 and (plan_time == "tick" or plan_cache[0] != pi):
-                p = rec.plan.stream
-                when = int(rec.plan.t[pi]) if plan_time == "stamp" else t
-                poses = _in_odom(rec, p.frame_ids[pi], p.poses[pi], when)
-                # an empty Path is move_base's way to say "no plan"
-                plan_path = (
-                    Path2D(poses, p.frame_ids[pi], int(rec.plan.t[pi])) if len(poses) else None
-                )
-                plan_cache = (pi, plan_path)
-            path = plan_cache[1] if pi >= 0 else None
-        elif plan == "odom-future":
-            path = Path2D(odom_future(pose, o.stream.pose[i + 1 :], window), rec.odom_frame, t)
-        yield Frame(
-            index=k,
-            time_ns=t,
-            pose=pose.copy(),
-            velocity=o.stream.twist[i].copy(),
-            scans=tuple(scans),
-            plan=path,
-            goal=_goal(rec, t, plan_time) if with_goal else None,
-            cmd=_nearest_cmd(rec, t, period),
-        )
+    no_index = [-1] * _BLOCK
+    for first in range(0, n, _BLOCK):
+        at = lo + period * np.arange(first, min(n, first + _BLOCK), dtype=np.int64)
+        odom_i = _latest_many(o.t, at)
+        scan_i = [_latest_many(m.timed.t, at) for m in movers]
+        plan_i = _latest_many(rec.plan.t, at) if rec.plan is not None else no_index
+        goal_i = _latest_many(rec.goal.t, at) if rec.goal is not None and with_goal else no_index
+        cmd_i = _nearest_many(rec.cmd.t, at, period) if rec.cmd is not None else no_index
+        for b, t in enumerate(at.tolist()):
+            i = odom_i[b]
+            pose = o.stream.pose[i]
+            scans: list[Scan] = []
+            for j, mover in enumerate(movers):
+                si = scan_i[j][b]
+                if si < 0:
+                    continue
+                if scan_cache[j][0] != si:
+                    scan_cache[j] = (si, mover.scan(si))
+                cached = scan_cache[j][1]
+                if cached is not None:
+                    scans.append(cached)
+            path: Path2D | None = None
+            pi = plan_i[b]
+            if plan == "recorded" and rec.plan is not None and pi >= 0:
+                if plan_time == "tick" or plan_cache[0] != pi:
+                    plan_cache = (pi, _plan_at(rec, pi, t, plan_time))
+                path = plan_cache[1]
+            elif plan == "odom-future":
+                path = Path2D(odom_future(pose, o.stream.pose[i + 1 :], window), rec.odom_frame, t)
+            ci = cmd_i[b]
+            yield Frame(
+                index=first + b,
+                time_ns=t,
+                pose=pose.copy(),
+                velocity=o.stream.twist[i].copy(),
+                scans=tuple(scans),
+                plan=path,
+                goal=_goal(rec, goal_i[b], t, plan_time),
+                cmd=np.array(rec.cmd.stream.twist[ci], np.float64) if ci >= 0 and rec.cmd else None,
+            )
 
 
-def _goal(rec: Recording, t: int, plan_time: Literal["stamp", "tick"]) -> F64 | None:
-    """The latest goal in odom, or None (also when its transform is not known then)."""
-    assert rec.goal is not None
-    gi = _latest(rec.goal.t, t)
-    if gi < 0:
+def _plan_at(rec: Recording, pi: int, t: int, plan_time: Literal["stamp", "tick"]) -> Path2D | None:
+    """Plan message ``pi`` moved into odom; None for an empty Path (move_base's "no plan")."""
+    assert rec.plan is not None
+    p = rec.plan.stream
+    stamp = int(rec.plan.t[pi])
+    poses = _in_odom(rec, p.frame_ids[pi], p.poses[pi], stamp if plan_time == "stamp" else t)
+    return Path2D(poses, p.frame_ids[pi], stamp) if len(poses) else None
+
+
+def _goal(rec: Recording, gi: int, t: int, plan_time: Literal["stamp", "tick"]) -> F64 | None:
+    """Goal message ``gi`` in odom, or None (none yet, or its transform is not known then)."""
+    if rec.goal is None or gi < 0:
         return None
     g = rec.goal.stream
     when = int(rec.goal.t[gi]) if plan_time == "stamp" else t
@@ -292,14 +317,3 @@ def _goal(rec: Recording, t: int, plan_time: Literal["stamp", "tick"]) -> F64 | 
     except TransformError:
         return None
     return np.array(moved[0], np.float64)
-
-
-def _nearest_cmd(rec: Recording, t: int, period: int) -> F64 | None:
-    if rec.cmd is None or rec.cmd.t.shape[0] == 0:
-        return None
-    times = rec.cmd.t
-    j = int(np.searchsorted(times, t))
-    best = min((c for c in (j - 1, j) if 0 <= c < times.shape[0]), key=lambda c: abs(times[c] - t))
-    if abs(int(times[best]) - t) > period:
-        return None
-    return np.array(rec.cmd.stream.twist[best], np.float64)
