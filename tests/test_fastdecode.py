@@ -257,9 +257,11 @@ def test_odometry_matches_rosbags(ros1: bool, data: st.DataObject) -> None:
     stamp, frame, child, pose, twist = got
     assert stamp == _ns(ref.header.stamp)
     assert (frame, child) == (ref.header.frame_id, ref.child_frame_id)
-    _same_array(pose, _xyq(ref.pose.pose.position, ref.pose.pose.orientation), np.float64)
+    _same_array(
+        np.asarray(pose), _xyq(ref.pose.pose.position, ref.pose.pose.orientation), np.float64
+    )
     t = ref.twist.twist
-    _same_array(twist, [t.linear.x, t.linear.y, t.angular.z], np.float64)
+    _same_array(np.asarray(twist), [t.linear.x, t.linear.y, t.angular.z], np.float64)
 
 
 @ENCODINGS

@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-OdomFields = tuple[int, str, str, NDArray[np.float64], NDArray[np.float64]]
+OdomFields = tuple[int, str, str, tuple[float, ...], tuple[float, ...]]
 """(stamp_ns, frame_id, child_frame_id, pose [x, y, qx, qy, qz, qw], twist [vx, vy, wz])."""
 ScanFields = tuple[int, str, float, float, float, float, NDArray[np.float32]]
 """(stamp_ns, frame_id, angle_min, angle_increment, range_min, range_max, ranges)."""
@@ -112,7 +112,7 @@ def decode_odometry(data: bytes | memoryview, ros1: bool) -> OdomFields | None:
         return None
     if not _ends_at(buf, off + _ODOM_TAIL.size, ros1):
         return None
-    return stamp, frame, child, np.array(values[:6]), np.array(values[6:])
+    return stamp, frame, child, values[:6], values[6:]
 
 
 def decode_laser_scan(data: bytes | memoryview, ros1: bool) -> ScanFields | None:

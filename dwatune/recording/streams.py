@@ -336,7 +336,8 @@ class TfBuilder:
     """Accumulates tf2_msgs/TFMessage transforms into a :class:`TfStream`."""
 
     static: bool
-    receive: list[I64] = field(default_factory=list)
+    receive: list[int] = field(default_factory=list)
+    counts: list[int] = field(default_factory=list)
     stamps: list[I64] = field(default_factory=list)
     parent: list[str] = field(default_factory=list)
     child: list[str] = field(default_factory=list)
@@ -361,7 +362,8 @@ class TfBuilder:
         self, receive: int, stamps: I64, parents: list[str], children: list[str], xyq: F64
     ) -> None:
         """Add one message given as its fields: one entry per transform."""
-        self.receive.append(np.full(stamps.shape[0], receive, np.int64))
+        self.receive.append(receive)
+        self.counts.append(stamps.shape[0])
         self.stamps.append(stamps)
         self.parent += [frame_name(p) for p in parents]
         self.child += [frame_name(c) for c in children]
@@ -374,7 +376,7 @@ class TfBuilder:
         xyq = np.concatenate(self.rows)
         return TfStream(
             self.static,
-            np.concatenate(self.receive),
+            np.repeat(np.asarray(self.receive, np.int64), self.counts),
             np.concatenate(self.stamps),
             tuple(self.parent),
             tuple(self.child),
