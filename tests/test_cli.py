@@ -180,5 +180,40 @@ def test_bad_option_values_are_one_line(tmp_path):
     _one_line_error(run("ticks", path, "--out", "/proc/no/such/t.csv"), "--out", "cannot write")
     _one_line_error(run("ticks", path, "--static-tf", "a,b,nan,0,0"), "must be finite")
     late = run("ticks", path, "--from", "50")
-    _one_line_error(late, "--from/--to ask for 50.000", "from 0.500 to 3.000 s after the start")
+    _one_line_error(late, "--from 50.000 s is outside", "0.500 to 3.000 s after the start")
+    _one_line_error(run("ticks", path, "--frequency", "3e9"), "expected 0.001 to 1000000 Hz")
+    for tolerance in ("inf", "-1", "nan"):
+        _one_line_error(run("ticks", path, "--tf-tolerance", tolerance), "tf tolerance")
     assert run("ticks", path, "--rows", "-1").exit_code == 2
+
+
+def test_non_standard_definition_is_one_line(tmp_path):
+    data = scenario.write(tmp_path / "s.mcap", "mcap").read_bytes()
+    assert data.count(b"float32 angle_min") == 1
+    odd = tmp_path / "odd.mcap"
+    odd.write_bytes(data.replace(b"float32 angle_min", b"float32 anMle_min"))
+    _one_line_error(run("ticks", odd), "odd.mcap", "/scan", "not the standard one")
+
+
+@pytest.mark.parametrize("fmt", scenario.FORMATS)
+def test_damaged_bytes_never_crash(tmp_path, fmt):
+    """Random bytes changed anywhere past the header: a result or one line, never a traceback."""
+    import random
+
+    good = scenario.write(tmp_path / f"good{scenario.SUFFIX[fmt]}", fmt)
+    storage = (
+        next(p for p in good.iterdir() if p.suffix in (".db3", ".mcap")) if good.is_dir() else good
+    )
+    original = storage.read_bytes()
+    for seed in range(8):
+        rng = random.Random(seed)
+        data = bytearray(original)
+        for _ in range(3):
+            data[rng.randrange(len(data) // 4, len(data))] = rng.randrange(256)
+        storage.write_bytes(bytes(data))
+        for command in ("info", "ticks"):
+            result = run(command, good)
+            assert result.exit_code in (0, 2), (seed, command, result.output)
+            assert "Traceback" not in result.output
+            if result.exit_code == 2:
+                assert len(result.stderr.strip().splitlines()) == 1

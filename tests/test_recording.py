@@ -332,3 +332,27 @@ def test_tick_index_lookups_match_plain_loops(times, at, within):
         best = min(range(len(times)), key=lambda i: (abs(times[i] - q), times[i], -i), default=-1)
         nearest.append(best if best >= 0 and abs(times[best] - q) <= within else -1)
     assert _nearest_many(t, a, within) == nearest
+
+
+def test_start_follows_a_drifting_clock(tmp_path):
+    """Simulation at 1/1.1 of real time: the start is where the first message sits."""
+    from dwatune.recording.writer import RecordingWriter
+
+    path = tmp_path / "drift.bag"
+    with RecordingWriter(path, "ros1") as w:
+        for k in range(301):
+            stamp, receive = T0 + k * S // 10, DELTA + T0 + round(k * 1.1 * S / 10)
+            w.odometry("/odom", receive, stamp_ns=stamp, frame_id="odom",
+                       child_frame_id="base_link", pose=(k, 0, 0), twist=(0, 0, 0))  # fmt: skip
+    rec = open_recording([path])
+    assert rec.clock.drift_ns == pytest.approx(-3 * S, rel=0.05)
+    assert abs(rec.start_ns - T0) < S // 100
+    frames = list(rec.ticks(10.0, plan="none", require_scans=False, start_ns=rec.start_ns + S))
+    assert frames[0].time_ns == T0 + S
+
+
+def test_transform_known_only_outside_the_span_is_an_error(tmp_path):
+    path = scenario.write(tmp_path / "late.mcap", "mcap", tf_gap_s=(-1.0, 2.0))
+    rec = open_recording([path], ReadOptions(tf_tolerance_s=0.0))
+    with pytest.raises(RecordingError, match=r"no ticks left: the pose of 'laser'"):
+        next(rec.ticks(10.0, end_ns=T0 + S))

@@ -92,8 +92,8 @@ def _check_values(
         msg = f"--out {out}: expected a .parquet or .csv file name"
         raise UsageError(msg)
     for name, value in (("--from", from_s), ("--to", to_s)):
-        if value is not None and not (math.isfinite(value) and value >= 0):
-            msg = f"{name} {value}: expected seconds after the recording's start (>= 0)"
+        if value is not None and not (math.isfinite(value) and 0 <= value <= 1e9):
+            msg = f"{name} {value}: expected seconds after the recording's start (0 to 1e9)"
             raise UsageError(msg)
     if from_s is not None and to_s is not None and to_s <= from_s:
         msg = f"--to {to_s} must be after --from {from_s}"

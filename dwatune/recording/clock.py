@@ -68,11 +68,17 @@ class Clock:
         )
         return np.asarray(self.offset_ns + np.rint(extra).astype(np.int64), np.int64)
 
+    def moved(self, receive: I64) -> I64:
+        """Receive times placed on this clock, as an unstamped message's would be."""
+        if self.kind == "receive":
+            return receive.copy()
+        return receive + self.offset_at(receive)
+
     def times(self, topic: str, receive: I64, stamp: I64) -> I64:
         """Times on this clock of ``topic``'s messages with these receive times and stamps."""
         if self.kind == "receive":
             return receive.copy()
-        moved = receive + self.offset_at(receive)
+        moved = self.moved(receive)
         if topic in self.foreign:
             return moved
         return np.where(stamp > 0, stamp, moved).astype(np.int64)

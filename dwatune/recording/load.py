@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,7 +12,7 @@ from typing import Any, Generic, Literal, TypeVar
 
 import numpy as np
 
-from dwatune.errors import RecordingError
+from dwatune.errors import RecordingError, UsageError
 from dwatune.recording.clock import Clock, measure_clock
 from dwatune.recording.roles import TWIST_STAMPED, Roles, assign_roles, one_topic_per_frame
 from dwatune.recording.source import Format, TopicMeta, open_source
@@ -50,6 +51,11 @@ class ReadOptions:
     read_costmap: bool = False
     fast_decode: bool = True
     """Decode the heavy types with :mod:`~dwatune.recording.fastdecode` (rosbags otherwise)."""
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.tf_tolerance_s) and 0.0 <= self.tf_tolerance_s <= 86_400.0):
+            msg = f"tf tolerance {self.tf_tolerance_s} s: expected 0 to 86400 seconds"
+            raise UsageError(msg)
 
 
 @dataclass(frozen=True, slots=True)
@@ -208,10 +214,18 @@ def open_recording(paths: Sequence[Path | str], options: ReadOptions | None = No
                 builders[topic].add_fields(receive, *fields)
                 continue
             msg = src.decode(topic, data)
-            if topic in grids:
-                grids[topic].append(grid_message(receive, msg))
-            else:
-                builders[topic].add(receive, msg)
+            try:
+                if topic in grids:
+                    grids[topic].append(grid_message(receive, msg))
+                else:
+                    builders[topic].add(receive, msg)
+            except (AttributeError, TypeError) as err:
+                msgtype = src.topics[topic].msgtype
+                text = (
+                    f"{src.name}: topic {topic}: the recording's own definition of {msgtype} "
+                    f"is not the standard one ({err}); name another topic for this role"
+                )
+                raise RecordingError(text) from err
         span = (src.start_ns, src.end_ns)
         paths_t, fmt, topics = src.paths, src.format, src.topics
     streams = {topic: b.build() for topic, b in builders.items()}
@@ -270,8 +284,8 @@ def _assemble(
         map=map_msgs[-1] if map_msgs else None,
         costmaps=tuple(grids.get(roles.costmap or "", [])),
         tf=tf,
-        start_ns=span[0] + (clock.offset_ns if clock.kind == "header" else 0),
-        end_ns=span[1] + (clock.offset_ns if clock.kind == "header" else 0),
+        start_ns=int(clock.moved(np.array([span[0]], np.int64))[0]),
+        end_ns=int(clock.moved(np.array([span[1]], np.int64))[0]),
     )
 
 

@@ -39,13 +39,19 @@ Format = Literal["ros1-bag", "ros2-sqlite3", "ros2-mcap", "mcap-ros2", "mcap-ros
 DISTROS = {s.value.removeprefix("ros2_").removeprefix("ros1_"): s for s in Stores}
 
 
-def _decompress_errors() -> tuple[type[Exception], ...]:
-    """What the chunk decompressors raise on corrupt data: bz2 an OSError, lz4 a
-    RuntimeError, zstd its own error class (whichever zstd module rosbags and mcap use)."""
+def _library_errors() -> tuple[type[Exception], ...]:
+    """What the libraries under the readers raise on corrupt data: bz2 an OSError, lz4 a
+    RuntimeError, zstd its own error class (whichever zstd module is installed), and apsw
+    (rosbags' sqlite3 driver) its own errors."""
     found: list[type[Exception]] = [OSError, RuntimeError]
-    for module in ("compression.zstd", "backports.zstd", "zstandard"):
+    for module, name in (
+        ("compression.zstd", "ZstdError"),
+        ("backports.zstd", "ZstdError"),
+        ("zstandard", "ZstdError"),
+        ("apsw", "Error"),
+    ):
         try:
-            found.append(importlib.import_module(module).ZstdError)
+            found.append(getattr(importlib.import_module(module), name))
         except (ImportError, AttributeError):
             continue
     return tuple(found)
@@ -61,7 +67,19 @@ _READ_ERRORS: tuple[type[Exception], ...] = (
     sqlite3.DatabaseError,
     EOFError,
     UnicodeDecodeError,
-    *_decompress_errors(),
+    # rosbags checks some index records with assert statements
+    AssertionError,
+    *_library_errors(),
+)
+# Reading damaged bytes can also fail in the libraries' own parsing (a bad enum value, a length
+# that asks for terabytes); caught only around the libraries' calls, never around dwatune's code.
+_DAMAGE_ERRORS: tuple[type[Exception], ...] = (
+    *_READ_ERRORS,
+    ValueError,
+    KeyError,
+    IndexError,
+    OverflowError,
+    MemoryError,
 )
 # The standard ROS 1 tf2_msgs/TFMessage, which rosbags' noetic typestore does not carry.
 ROS1_TFMESSAGE = "geometry_msgs/TransformStamped[] transforms"
@@ -74,6 +92,14 @@ _REPAIR: dict[str, str] = {
 }
 _MCAP_MAGIC = b"\x89MCAP0\r\n"
 _BAG_MAGIC = b"#ROSBAG V2.0\n"
+
+
+class _Damaged(Exception):
+    """A reader library failed on the bytes of a file (the cause says how)."""
+
+
+_OPEN_ERRORS: tuple[type[Exception], ...] = (_Damaged, *_READ_ERRORS)
+_DECODE_ERRORS: tuple[type[Exception], ...] = (SerdeError, *_DAMAGE_ERRORS)
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,6 +132,7 @@ class Source:
     _reader: AnyReader | None = None
     _mcap: Any = None
     _connections: dict[str, list[Connection]] = field(default_factory=dict)
+    _reference: Typestore | None = None
 
     def __enter__(self) -> Source:
         return self
@@ -135,8 +162,9 @@ class Source:
             else:
                 for _, channel, message in self._mcap.iter_messages(topics=wanted):
                     yield channel.topic, message.log_time, message.data
-        except _READ_ERRORS as err:
-            msg = f"{self.name}: cannot read past a damaged part ({err}); {_REPAIR[self.format]}"
+        except _DAMAGE_ERRORS as err:
+            reason = str(err) or "an index or record is inconsistent"
+            msg = f"{self.name}: cannot read past a damaged part ({reason}); {_REPAIR[self.format]}"
             raise RecordingError(msg) from err
 
     def fast_decoder(self, topic: str) -> Callable[[bytes | memoryview], Any] | None:
@@ -147,9 +175,12 @@ class Source:
         if decoder is None or not meta.decodes:
             return None
         ros1 = not self._cdr
-        reference = distro_store("noetic" if ros1 else "humble")
-        if ros1:
-            reference.register(get_types_from_msg(ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage"))
+        if self._reference is None:
+            self._reference = distro_store("noetic" if ros1 else "humble")
+            if ros1:
+                tf_def = get_types_from_msg(ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage")
+                self._reference.register(tf_def)
+        reference = self._reference
         version = 1 if ros1 else 2
         mine = self.typestore.generate_msgdef(meta.msgtype, ros_version=version)
         if mine != reference.generate_msgdef(meta.msgtype, ros_version=version):
@@ -170,7 +201,7 @@ class Source:
             if self._cdr:
                 return self.typestore.deserialize_cdr(data, meta.msgtype)
             return self.typestore.deserialize_ros1(data, meta.msgtype)
-        except (SerdeError, struct.error, IndexError, ValueError) as err:
+        except _DECODE_ERRORS as err:
             msg = f"{self.name}: a {meta.msgtype} message on {topic} does not decode: {err}"
             raise RecordingError(msg) from err
 
@@ -256,10 +287,12 @@ def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
         stack.close()
         msg = f"{paths[0]}: {err}"
         raise RecordingError(msg) from err
-    except _READ_ERRORS as err:
+    except _OPEN_ERRORS as err:
         stack.close()
         names = ", ".join(str(p) for p in paths)
-        msg = f"{names}: cannot open as {fmt}: {err}; {_REPAIR[fmt]}"
+        cause = err.__cause__ if isinstance(err, _Damaged) else err
+        reason = str(cause) or "an index or record is inconsistent"
+        msg = f"{names}: cannot open as {fmt}: {reason}; {_REPAIR[fmt]}"
         raise RecordingError(msg) from err
     except BaseException:
         stack.close()
@@ -295,8 +328,13 @@ def _topic_table(
 def _open_rosbags(
     paths: tuple[Path, ...], fmt: Format, fallback: Typestore, stack: ExitStack
 ) -> Source:
-    reader = AnyReader(list(paths), default_typestore=fallback)
-    stack.enter_context(reader)
+    try:
+        reader = AnyReader(list(paths), default_typestore=fallback)
+        stack.enter_context(reader)
+    except FileNotFoundError:
+        raise
+    except _DAMAGE_ERRORS as err:
+        raise _Damaged(err) from err
     own = reader.typestore if any(c.msgdef.data for c in reader.connections) else None
     store, origin = _merged_store(own, fallback)
     connections: dict[str, list[Connection]] = {}
@@ -324,11 +362,12 @@ def _open_mcap_ros1(
     from mcap.exceptions import McapError
     from mcap.reader import make_reader
 
+    mcap_errors: tuple[type[Exception], ...] = (*_DAMAGE_ERRORS, McapError)
     handle = stack.enter_context(paths[0].open("rb"))
     try:
         mcap = make_reader(handle)
         summary = mcap.get_summary()
-    except (McapError, struct.error, ValueError) as err:
+    except mcap_errors as err:
         msg = f"{paths[0]}: cannot read the MCAP summary ({err}); {_REPAIR['mcap-ros1']}"
         raise RecordingError(msg) from err
     if summary is None:
@@ -432,5 +471,5 @@ def _follows(previous: tuple[int, Path], part: tuple[int, Path]) -> bool:
         return False
     before, after = _bag_span(previous[1]), _bag_span(part[1])
     if before is None or after is None:
-        return False
+        return True  # a damaged part stays with its run, so that opening it says what is wrong
     return -_SPLIT_GAP_NS <= after[0] - before[1] <= _SPLIT_GAP_NS

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dwatune.errors import RecordingError
 from dwatune.geometry import yaw_from_quaternion
 
 I64 = NDArray[np.int64]
@@ -387,7 +388,11 @@ class TfBuilder:
 def grid_message(receive: int, msg: Any) -> GridMessage:
     """Convert a nav_msgs/OccupancyGrid into a :class:`GridMessage`."""
     info = msg.info
-    data = np.asarray(msg.data, dtype=np.int8).reshape(int(info.height), int(info.width))
+    cells = np.asarray(msg.data, dtype=np.int8)
+    if cells.size != int(info.height) * int(info.width):
+        text = f"an OccupancyGrid has {cells.size} cells, not {info.width} x {info.height}"
+        raise RecordingError(text)
+    data = cells.reshape(int(info.height), int(info.width))
     origin = np.asarray(pose_xyyaw(info.origin), np.float64)
     return GridMessage(
         receive,

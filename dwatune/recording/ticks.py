@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from dwatune.errors import RecordingError, TransformError
+from dwatune.errors import RecordingError, TransformError, UsageError
 from dwatune.geometry import compose
 from dwatune.recording.streams import F64, I64, ScanStream
 from dwatune.types import Frame, Path2D, Scan
@@ -64,10 +64,14 @@ def _span(
     want_hi = hi if end is None else end
     if want_lo > want_hi or want_lo > hi or want_hi < lo:
         origin = rec.start_ns
+        asked = " ".join(
+            f"{flag} {(value - origin) / 1e9:.3f}"
+            for flag, value in (("--from", start), ("--to", end))
+            if value is not None
+        )
         msg = (
-            f"{rec.name}: --from/--to ask for {(want_lo - origin) / 1e9:.3f} to "
-            f"{(want_hi - origin) / 1e9:.3f} s, but the inputs ({needed}) are all present only "
-            f"from {(lo - origin) / 1e9:.3f} to {(hi - origin) / 1e9:.3f} s after the start"
+            f"{rec.name}: {asked} s is outside the span where the inputs ({needed}) all exist: "
+            f"{(lo - origin) / 1e9:.3f} to {(hi - origin) / 1e9:.3f} s after the start"
         )
         raise RecordingError(msg)
     return max(lo, want_lo), min(hi, want_hi)
@@ -184,14 +188,21 @@ def iter_ticks(
     future_window_m: float,
 ) -> Iterator[Frame]:
     """The generator behind :meth:`Recording.ticks` (see there)."""
-    if not np.isfinite(frequency) or frequency <= 0:
-        msg = f"controller frequency must be a positive number of Hz, got {frequency}"
-        raise RecordingError(msg)
+    if not (math.isfinite(frequency) and 1e-3 <= frequency <= 1e6):
+        msg = f"controller frequency {frequency} Hz: expected 0.001 to 1000000 Hz"
+        raise UsageError(msg)
     lo, hi = _span(rec, plan, require_scans, start_ns, end_ns)
     _check_frames(rec, plan, require_scans)
     movers = [_ScanMover.of(rec, timed) for timed in rec.scans] if require_scans else []
     for mover in movers:
         lo, hi = mover.clip(lo, hi)
+        if hi < lo:
+            msg = (
+                f"{rec.name}: no ticks left: the pose of {mover.timed.stream.frame_id!r} "
+                f"({mover.timed.stream.topic}) in {rec.odom_frame!r} is known only outside the "
+                "span where the other inputs exist (and --from/--to)"
+            )
+            raise RecordingError(msg)
     period = round(1e9 / frequency)
     with_goal = rec.goal is not None and _goal_connected(rec)
     return _generate(rec, movers, lo, period, (hi - lo) // period + 1, plan, plan_time,
