@@ -118,15 +118,19 @@ def _print(name: str, table: pd.DataFrame, rows: int, out: Path | None) -> None:
     stdout.print(
         f"[bold]{name}[/bold]: {len(table)} ticks, {span}, {with_cmd} with a recorded command"
     )
-    view = Table(show_edge=False, pad_edge=False)
-    shown = ["t_s", "x", "y", "yaw", "vx", "vy", "omega", "cmd_vx", "cmd_omega", "scan_points",
-             "plan_points"]  # fmt: skip
-    for col in shown:
-        view.add_column(col, justify="right")
+    # (column, header) pairs, kept narrow so that a tick fits an 80-column terminal
+    shown = [
+        ("t_s", "t s"), ("x", "x"), ("y", "y"), ("yaw", "yaw"), ("vx", "vx"), ("vy", "vy"),
+        ("omega", "ω"), ("cmd_vx", "cmd vx"), ("cmd_vy", "cmd vy"), ("cmd_omega", "cmd ω"),
+        ("scan_points", "hits"), ("plan_points", "plan"),
+    ]  # fmt: skip
+    view = Table(show_edge=False, pad_edge=False, padding=(0, 1, 0, 0))
+    for _, header in shown:
+        view.add_column(header, justify="right", no_wrap=True)
     head = table.head(rows)
     cells = [
-        head[c].map(str) if head[c].dtype.kind == "i" else head[c].map("{:.3f}".format)
-        for c in shown
+        head[c].map(str) if head[c].dtype.kind == "i" else head[c].map("{:.2f}".format)
+        for c, _ in shown
     ]
     for row in zip(*cells, strict=True):
         view.add_row(*row)
