@@ -356,3 +356,36 @@ def test_transform_known_only_outside_the_span_is_an_error(tmp_path):
     rec = open_recording([path], ReadOptions(tf_tolerance_s=0.0))
     with pytest.raises(RecordingError, match=r"no ticks left: the pose of 'laser'"):
         next(rec.ticks(10.0, end_ns=T0 + S))
+
+
+def _long_run(path, seconds):
+    from dwatune.recording.writer import RecordingWriter
+
+    with RecordingWriter(path, "mcap") as w:
+        w.tf("/tf_static", S, [(S, "base_link", "laser", (0.2, 0.0, 0.0))])
+        for k in range(seconds * 20):
+            t = S + k * S // 20
+            x = 0.01 * k
+            w.odometry("/odom", t, stamp_ns=t, frame_id="odom", child_frame_id="base_link",
+                       pose=(x, 0, 0), twist=(0.2, 0, 0))  # fmt: skip
+            if k % 2 == 0:
+                beams = {"angle_min": -2.0, "angle_increment": 0.01, "range_min": 0.1}
+                w.laser_scan("/scan", t, stamp_ns=t, frame_id="laser", range_max=10.0,
+                             ranges=np.full(400, 3.0), **beams)  # fmt: skip
+    return path
+
+
+def test_tick_stream_memory_does_not_grow_with_length(tmp_path):
+    import tracemalloc
+
+    peaks = []
+    for seconds in (15, 60):
+        rec = open_recording([_long_run(tmp_path / f"run{seconds}.mcap", seconds)])
+        tracemalloc.start()
+        # 100 Hz: even the short run has more ticks than one block of tick indices
+        count = sum(1 for _ in rec.ticks(100.0, plan="odom-future"))
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+        assert count == seconds * 100 - 9  # up to the last scan, 0.1 s before the end
+    # four times the recording, about the same memory while streaming its ticks
+    assert peaks[1] < 1.3 * peaks[0] + 64_000, peaks

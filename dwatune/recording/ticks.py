@@ -77,21 +77,25 @@ def _span(
     return max(lo, want_lo), min(hi, want_hi)
 
 
+# Sensor poses are looked up for this many scans at a time: vectorised, bounded memory.
+_SCAN_CHUNK = 1024
+
+
 @dataclass(slots=True)
 class _ScanMover:
-    """Moves one scanner's scans into odom: sensor poses looked up for all scans at once,
+    """Moves one scanner's scans into odom: sensor poses looked up a chunk of scans at a time,
     beam directions computed once per scan geometry."""
 
     rec: Recording
     timed: Timed[ScanStream]
-    origins: F64
-    known: NDArray[np.bool_]
+    _chunk: int = -1
+    _origins: F64 = field(default_factory=lambda: np.zeros((0, 3)))
+    _known: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
     _beams: dict[tuple[float, float, int], tuple[F64, F64]] = field(default_factory=dict)
 
-    @classmethod
-    def of(cls, rec: Recording, timed: Timed[ScanStream]) -> _ScanMover:
-        origins, known = rec.tf.lookup_many(rec.odom_frame, timed.stream.frame_id, timed.t)
-        return cls(rec, timed, origins, known)
+    def _poses(self, chunk: int) -> tuple[F64, NDArray[np.bool_]]:
+        t = self.timed.t[chunk * _SCAN_CHUNK : (chunk + 1) * _SCAN_CHUNK]
+        return self.rec.tf.lookup_many(self.rec.odom_frame, self.timed.stream.frame_id, t)
 
     def clip(self, lo: int, hi: int) -> tuple[int, int]:
         """The span ``[lo, hi]`` cut to the scans whose sensor pose in odom is known: from the
@@ -100,19 +104,27 @@ class _ScanMover:
         Raises:
             TransformError: It is known for no scan (the error says why).
         """
-        index = np.flatnonzero(self.known)
-        frame = self.timed.stream.frame_id
-        if index.shape[0] == 0:
-            self.rec.tf.lookup(self.rec.odom_frame, frame, int(self.timed.t[0]))
-        first, last = int(index[0]), int(index[-1])
-        end = int(self.timed.t[last + 1]) - 1 if last + 1 < self.timed.t.shape[0] else hi
-        return max(lo, int(self.timed.t[first])), min(hi, end)
+        times = self.timed.t
+        first = last = -1
+        for chunk in range(-(-times.shape[0] // _SCAN_CHUNK)):
+            index = np.flatnonzero(self._poses(chunk)[1]) + chunk * _SCAN_CHUNK
+            if index.shape[0]:
+                first = int(index[0]) if first < 0 else first
+                last = int(index[-1])
+        if first < 0:
+            self.rec.tf.lookup(self.rec.odom_frame, self.timed.stream.frame_id, int(times[0]))
+        end = int(times[last + 1]) - 1 if last + 1 < times.shape[0] else hi
+        return max(lo, int(times[first])), min(hi, end)
 
     def scan(self, i: int) -> Scan:
         s, t = self.timed.stream, int(self.timed.t[i])
-        if not self.known[i]:
+        chunk, offset = divmod(i, _SCAN_CHUNK)
+        if chunk != self._chunk:
+            self._origins, self._known = self._poses(chunk)
+            self._chunk = chunk
+        if not self._known[offset]:
             self.rec.tf.lookup(self.rec.odom_frame, s.frame_id, t)  # raises the reason
-        origin = self.origins[i]
+        origin = self._origins[offset]
         ranges = s.ranges[i]
         key = (float(s.angle_min[i]), float(s.angle_increment[i]), ranges.shape[0])
         if key not in self._beams:
@@ -193,7 +205,7 @@ def iter_ticks(
         raise UsageError(msg)
     lo, hi = _span(rec, plan, require_scans, start_ns, end_ns)
     _check_frames(rec, plan, require_scans)
-    movers = [_ScanMover.of(rec, timed) for timed in rec.scans] if require_scans else []
+    movers = [_ScanMover(rec, timed) for timed in rec.scans] if require_scans else []
     for mover in movers:
         lo, hi = mover.clip(lo, hi)
         if hi < lo:
