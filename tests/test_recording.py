@@ -379,7 +379,7 @@ def test_tick_stream_memory_does_not_grow_with_length(tmp_path):
     import tracemalloc
 
     peaks = []
-    for seconds in (15, 60):
+    for seconds in (30, 120):
         rec = open_recording([_long_run(tmp_path / f"run{seconds}.mcap", seconds)])
         tracemalloc.start()
         # 100 Hz: even the short run has more ticks than one block of tick indices

@@ -78,7 +78,7 @@ def _span(
 
 
 # Sensor poses are looked up for this many scans at a time: vectorised, bounded memory.
-_SCAN_CHUNK = 1024
+_SCAN_CHUNK = 256
 
 
 @dataclass(slots=True)
