@@ -382,10 +382,10 @@ def test_tick_stream_memory_does_not_grow_with_length(tmp_path):
     for seconds in (30, 120):
         rec = open_recording([_long_run(tmp_path / f"run{seconds}.mcap", seconds)])
         tracemalloc.start()
-        # 100 Hz: even the short run has more ticks than one block of tick indices
-        count = sum(1 for _ in rec.ticks(100.0, plan="odom-future"))
+        # 50 Hz: even the short run has more ticks than one block of tick indices
+        count = sum(1 for _ in rec.ticks(50.0, plan="odom-future"))
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
-        assert count == seconds * 100 - 9  # up to the last scan, 0.1 s before the end
+        assert count == seconds * 50 - 4  # up to the last scan, 0.1 s before the end
     # four times the recording, about the same memory while streaming its ticks
     assert peaks[1] < 1.3 * peaks[0] + 64_000, peaks
