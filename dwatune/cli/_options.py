@@ -10,6 +10,7 @@ import typer
 
 from dwatune.errors import UsageError
 from dwatune.recording import ReadOptions
+from dwatune.recording.streams import frame_name
 
 Recordings = Annotated[
     list[Path],
@@ -83,7 +84,7 @@ def parse_static_tf(values: list[str] | None) -> dict[tuple[str, str], tuple[flo
     for value in values or []:
         parts = [p.strip() for p in value.split(",")]
         try:
-            parent, child = parts[0].lstrip("/"), parts[1].lstrip("/")
+            parent, child = frame_name(parts[0]), frame_name(parts[1])
             x, y, yaw = (float(p) for p in parts[2:])
         except (ValueError, IndexError):
             msg = f"--static-tf {value!r}: expected PARENT,CHILD,X,Y,YAW (base_link,laser,0.3,0,0)"

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from dwatune.errors import TransformError
 from dwatune.geometry import compose, interpolate_pose, inverse
-from dwatune.recording.streams import F64, I64
+from dwatune.recording.streams import F64, I64, frame_name
 
 log = logging.getLogger(__name__)
 
@@ -153,7 +153,7 @@ class TfBuffer:
         Raises:
             TransformError: The two frames are not connected.
         """
-        target, source = target.lstrip("/"), source.lstrip("/")
+        target, source = frame_name(target), frame_name(source)
         up_target = self._chain(target)
         common = next((f for f in self._chain(source) if f in up_target), None)
         if common is None:
@@ -181,7 +181,7 @@ class TfBuffer:
     def _lookup(
         self, target: str, source: str, t_ns: I64
     ) -> tuple[F64, NDArray[np.bool_], Edge | None]:
-        target, source = target.lstrip("/"), source.lstrip("/")
+        target, source = frame_name(target), frame_name(source)
         if target == source:
             return np.zeros((t_ns.shape[0], 3)), np.ones(t_ns.shape[0], dtype=bool), None
         common = self.require_connected(target, source)
@@ -204,7 +204,7 @@ class TfBuffer:
             assert failed is not None
             lo, hi = failed.times[0] / 1e9, failed.times[-1] / 1e9
             msg = (
-                f"no transform from {source.lstrip('/')!r} to {target.lstrip('/')!r} at "
+                f"no transform from {frame_name(source)!r} to {frame_name(target)!r} at "
                 f"t={t_ns / 1e9:.3f} s: {failed.parent!r} -> {failed.child!r} is known only "
                 f"from {lo:.3f} to {hi:.3f} s"
             )
