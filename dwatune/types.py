@@ -6,7 +6,9 @@ otherwise; poses are ``[x, y, yaw]`` and twists ``[vx, vy, omega]`` (the twist i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from enum import IntEnum, StrEnum
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -94,3 +96,198 @@ class Frame:
             _vector("goal", self.goal)
         if self.cmd is not None:
             _vector("cmd", self.cmd)
+
+
+class Cost(IntEnum):
+    """costmap_2d's special cell values; everything in 1..252 is inflation cost."""
+
+    FREE = 0
+    INSCRIBED = 253
+    LETHAL = 254
+    UNKNOWN = 255
+
+
+@dataclass(frozen=True, slots=True)
+class Costmap:
+    """A local costmap: ``data`` is uint8 of shape (size_y, size_x), indexed ``[my, mx]``.
+
+    Row 0 lies at ``origin_y``; cell ``(mx, my)`` covers ``[origin_x + mx * resolution,
+    origin_x + (mx + 1) * resolution)`` in x, and likewise in y.
+    """
+
+    data: NDArray[np.uint8]
+    resolution: float
+    origin_x: float
+    origin_y: float
+    frame_id: str = "odom"
+
+    def __post_init__(self) -> None:
+        if self.data.ndim != 2 or self.data.dtype != np.uint8:
+            shape = self.data.shape
+            msg = f"costmap data must be uint8 (size_y, size_x), got {self.data.dtype} {shape}"
+            raise ValueError(msg)
+        if not (self.resolution > 0.0 and np.isfinite(self.resolution)):
+            msg = f"costmap resolution must be positive, got {self.resolution}"
+            raise ValueError(msg)
+
+    @property
+    def size_x(self) -> int:
+        """Cells along x."""
+        return int(self.data.shape[1])
+
+    @property
+    def size_y(self) -> int:
+        """Cells along y."""
+        return int(self.data.shape[0])
+
+    def world_to_cell(self, x: float, y: float) -> tuple[int, int] | None:
+        """Return ``(mx, my)`` of the cell holding ``(x, y)``, or None off the map (costmap_2d)."""
+        if x < self.origin_x or y < self.origin_y:
+            return None
+        mx = int((x - self.origin_x) / self.resolution)
+        my = int((y - self.origin_y) / self.resolution)
+        if mx >= self.size_x or my >= self.size_y:
+            return None
+        return mx, my
+
+    def cell_to_world(self, mx: int, my: int) -> tuple[float, float]:
+        """Return the centre of cell ``(mx, my)``."""
+        return (
+            self.origin_x + (mx + 0.5) * self.resolution,
+            self.origin_y + (my + 0.5) * self.resolution,
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerInput:
+    """Everything one planning cycle reads, all in the costmap's frame.
+
+    ``plan`` is the global plan (K, 3) ``[x, y, yaw]`` as the planner's ROS wrapper receives it,
+    before any transform or pruning; None when there is no plan.
+    """
+
+    costmap: Costmap
+    pose: F64
+    velocity: F64
+    plan: F64 | None
+    time_ns: int = 0
+
+    def __post_init__(self) -> None:
+        _vector("pose", self.pose)
+        _vector("velocity", self.velocity)
+        if self.plan is not None and (
+            self.plan.ndim != 2 or self.plan.shape[1] != 3 or self.plan.dtype != np.float64
+        ):
+            msg = f"plan must be float64 (K, 3), got {self.plan.dtype} {self.plan.shape}"
+            raise ValueError(msg)
+
+
+class SampleStatus(IntEnum):
+    """What became of one sampled velocity."""
+
+    KEPT = 0
+    """Rolled out, legal, scored (cost >= 0)."""
+    TOO_SLOW = 1
+    """Removed by a minimum-speed limit before any rollout."""
+    TOO_FAST = 2
+    """Removed by a maximum-speed limit before any rollout."""
+    NO_MOTION = 3
+    """Removed because it does not move (zero steps, or inside a dead band)."""
+    COLLISION = 4
+    """A footprint touched a lethal cell, or a pose left the map."""
+    OFF_MAP = 5
+    """A rollout point fell off the map (critics that tell this apart from a collision)."""
+    NO_PATH = 6
+    """A rollout point had no path or goal distance (obstacle or unreachable cell)."""
+    OSCILLATION = 7
+    """Forbidden by the oscillation flags."""
+    RULE = 8
+    """Legal, but refused by a planner rule (e.g. an in-place turn that does not bring the
+    heading closer to the goal)."""
+
+
+class DecisionStatus(StrEnum):
+    """The outcome of one planning cycle."""
+
+    OK = "ok"
+    NO_VALID_TRAJECTORY = "no_valid_trajectory"
+    GOAL_REACHED = "goal_reached"
+    NO_PLAN = "no_plan"
+
+
+@dataclass(frozen=True, slots=True)
+class SampleSet:
+    """Every velocity a sampling planner tried in one cycle, in the order it tried them.
+
+    ``terms`` holds each cost term's raw value (N, C) before its scale; ``total`` is the cost the
+    planner compared (NaN where the sample was never scored). ``group`` names the candidate
+    block a sample belongs to (``group_names[group[i]]``). ``chosen`` is -1 when none was.
+    ``rollouts`` holds every rolled-out trajectory (T_i, 3) when asked for, else None.
+    """
+
+    vx: F64
+    vy: F64
+    omega: F64
+    status: NDArray[np.int8]
+    terms: F64
+    term_names: tuple[str, ...]
+    term_scales: F64
+    total: F64
+    group: NDArray[np.int8]
+    group_names: tuple[str, ...]
+    chosen: int
+    chosen_rollout: F64 | None
+    rollouts: tuple[F64, ...] | None = None
+
+    def __post_init__(self) -> None:
+        n = self.vx.shape[0]
+        for name in ("vx", "vy", "omega", "total"):
+            arr = getattr(self, name)
+            if arr.shape != (n,) or arr.dtype != np.float64:
+                msg = f"SampleSet.{name} must be float64 ({n},), got {arr.dtype} {arr.shape}"
+                raise ValueError(msg)
+        for name in ("status", "group"):
+            arr = getattr(self, name)
+            if arr.shape != (n,) or arr.dtype != np.int8:
+                msg = f"SampleSet.{name} must be int8 ({n},), got {arr.dtype} {arr.shape}"
+                raise ValueError(msg)
+        c = len(self.term_names)
+        if self.terms.shape != (n, c) or self.term_scales.shape != (c,):
+            msg = f"SampleSet terms must be ({n}, {c}) with {c} scales, got {self.terms.shape}"
+            raise ValueError(msg)
+        if not -1 <= self.chosen < n:
+            msg = f"SampleSet.chosen {self.chosen} outside [-1, {n})"
+            raise ValueError(msg)
+        if self.rollouts is not None and len(self.rollouts) != n:
+            msg = f"SampleSet.rollouts must hold {n} trajectories, got {len(self.rollouts)}"
+            raise ValueError(msg)
+
+    def __len__(self) -> int:
+        return int(self.vx.shape[0])
+
+    def count(self, status: SampleStatus) -> int:
+        """Return how many samples ended with ``status``."""
+        return int(np.count_nonzero(self.status == status))
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    """A planner's answer to one cycle.
+
+    ``command`` is ``[vx, vy, omega]`` in the robot frame (zero unless ``status`` is OK);
+    ``mode`` names the branch that decided (``"sampling"``, ``"stop"``, ``"rotate_to_goal"``,
+    ``"escape"``, ``"band"``, ...); ``cost`` is the chosen trajectory's total (NaN if none);
+    ``timings`` are seconds per phase; ``extras`` holds planner-specific arrays (the band's
+    bubbles as ``(K, 3)`` ``[x, y, r]`` under ``"bubbles"``).
+    """
+
+    command: F64
+    status: DecisionStatus
+    mode: str
+    cost: float = float("nan")
+    samples: SampleSet | None = None
+    timings: dict[str, float] = field(default_factory=dict)
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        _vector("command", self.command)

@@ -1,0 +1,1 @@
+"""The local planners and what they share."""
