@@ -15,7 +15,7 @@ import difflib
 import importlib
 from dataclasses import dataclass
 from importlib.metadata import entry_points
-from typing import Any, ClassVar, Generic, Protocol, TypeVar, runtime_checkable
+from typing import Any, ClassVar, Generic, Protocol, TypeVar, cast, runtime_checkable
 
 from dwatune.errors import PlannerError
 from dwatune.footprint import Footprint
@@ -72,10 +72,10 @@ def _check(cls: Any, where: str) -> type[Planner]:
     if not isinstance(cls, type) or missing:
         msg = f"{where} is not a dwatune planner class (missing {', '.join(missing) or 'a class'})"
         raise PlannerError(msg)
-    if not hasattr(cls.Params, "NAMESPACE"):
+    if not hasattr(getattr(cls, "Params"), "NAMESPACE"):  # noqa: B009 - cls is narrowed to type
         msg = f"{where}: its Params class has no NAMESPACE (the ROS parameter namespace)"
         raise PlannerError(msg)
-    return cls
+    return cast("type[Planner]", cls)
 
 
 def load_planner(name: str) -> type[Planner]:
