@@ -1,0 +1,36 @@
+"""``dwatune planners``: the planners dwatune can run, with their ROS parameter namespaces."""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from dwatune.cli._common import stdout, user_errors
+from dwatune.profiles import planner_table
+
+
+def command(
+    ctx: typer.Context,
+    json_out: Annotated[bool, typer.Option("--json", help="Print a JSON list.")] = False,
+) -> None:
+    """List each registered planner: name, target, parameter namespace and what it is."""
+    with user_errors(ctx):
+        rows = planner_table()
+    if json_out:
+        typer.echo(json.dumps(rows, indent=2))
+        return
+    table = Table(show_edge=False, pad_edge=False)
+    table.add_column("planner", no_wrap=True)
+    table.add_column("target", overflow="fold")
+    table.add_column("namespace", no_wrap=True)
+    table.add_column("description")
+    for row in rows:
+        table.add_row(*(escape(row[k]) for k in ("name", "target", "namespace", "about")))
+    stdout.print(table)
+    stdout.print(
+        "A plugin registers in the entry-point group dwatune.planners, or use module:Class."
+    )
