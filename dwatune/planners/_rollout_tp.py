@@ -1,0 +1,263 @@
+"""TrajectoryPlanner's forward simulation and candidate search, as numba kernels.
+
+:func:`_tp_rollout_kernel` is generateTrajectory (planners.md section 2, "Forward simulation"
+and "Cost"); :func:`_tp_search_kernel` runs the candidate blocks (A)-(E) of createTrajectories in
+order over a candidate list built by the caller, with the acceptance rules of each block, and
+stops where the original returns. Statuses are :class:`dwatune.types.SampleStatus` values.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dwatune._jit import kernel
+from dwatune.planners._tp_footprint import _footprint_cost_above_kernel
+from dwatune.planners.footprint_cost import _world_to_cell_kernel
+from dwatune.types import F64
+
+KEPT = 0
+COLLISION = 4
+OFF_MAP = 5
+NO_PATH = 6
+OSCILLATION = 7
+RULE = 8
+
+# Which block the search returned from.
+RETURNED_SAMPLING = 0
+RETURNED_LATERAL = 1
+RETURNED_ESCAPE = 2
+
+DBL_MAX = 1.7976931348623157e308
+TWO_PI = 2.0 * math.pi
+
+
+@kernel
+def _normalize_angle_kernel(a: float) -> float:
+    """angles::normalize_angle: into (-pi, pi] through fmod, as the original computes it."""
+    a = np.fmod(np.fmod(a, TWO_PI) + TWO_PI, TWO_PI)
+    if a > math.pi:
+        a -= TWO_PI
+    return a
+
+
+@kernel
+def _tp_steps_kernel(
+    vx_s: float,
+    vy_s: float,
+    w_s: float,
+    sim_time: float,
+    sim_granularity: float,
+    angular_sim_granularity: float,
+    heading_scoring: bool,
+) -> int:
+    """The step count of one sample (the angular term is not multiplied by sim_time)."""
+    if heading_scoring:
+        n = int(sim_time / sim_granularity + 0.5)
+    else:
+        vmag = math.hypot(vx_s, vy_s)
+        n = int(max((vmag * sim_time) / sim_granularity, abs(w_s) / angular_sim_granularity) + 0.5)
+    return 1 if n == 0 else n
+
+
+@kernel
+def _tp_line_clear_kernel(data: NDArray[np.uint8], x0: int, y0: int, x1: int, y1: int) -> bool:
+    """TrajectoryPlanner::lineCost >= 0: no 253, 254 or 255 cell on the Bresenham line."""
+    dx = abs(x1 - x0)
+    dy = abs(y1 - y0)
+    sx = 1 if x1 >= x0 else -1
+    sy = 1 if y1 >= y0 else -1
+    if dx >= dy:
+        xa, ya, xb, yb = 0, sy, sx, 0
+        den, num, add, npix = dx, dx // 2, dy, dx
+    else:
+        xa, ya, xb, yb = sx, 0, 0, sy
+        den, num, add, npix = dy, dy // 2, dx, dy
+    x = x0
+    y = y0
+    for _ in range(npix + 1):
+        c = data[y, x]
+        if c == 253 or c == 254 or c == 255:
+            return False
+        num += add
+        if num >= den:
+            num -= den
+            x += xa
+            y += ya
+        x += xb
+        y += yb
+    return True
+
+
+@kernel
+def _tp_heading_diff_kernel(
+    data: NDArray[np.uint8],
+    res: float,
+    ox: float,
+    oy: float,
+    plan_xy: F64,
+    cell_x: int,
+    cell_y: int,
+    x: float,
+    y: float,
+    heading: float,
+) -> float:
+    """|angle| from ``heading`` to the farthest plan cell in clear line of sight, else DBL_MAX."""
+    size_y, size_x = data.shape
+    for i in range(plan_xy.shape[0] - 1, -1, -1):
+        gx_c, gy_c = _world_to_cell_kernel(
+            plan_xy[i, 0], plan_xy[i, 1], ox, oy, res, size_x, size_y
+        )
+        if gx_c >= 0 and _tp_line_clear_kernel(data, cell_x, cell_y, gx_c, gy_c):
+            gx = ox + (gx_c + 0.5) * res
+            gy = oy + (gy_c + 0.5) * res
+            return abs(_normalize_angle_kernel(math.atan2(gy - y, gx - x) - heading))
+    return DBL_MAX
+
+
+@kernel
+def _block_shift_kernel(size_x: int, size_y: int, block_max: NDArray[np.uint8]) -> int:
+    """The smallest shift whose block counts give ``block_max``'s shape.
+
+    A smaller shift with the same counts maps every cell to the same block, so it is as good.
+    """
+    for shift in range(63):
+        rows = (size_y + (1 << shift) - 1) >> shift
+        cols = (size_x + (1 << shift) - 1) >> shift
+        if rows == block_max.shape[0] and cols == block_max.shape[1]:
+            return shift
+    return -1
+
+
+@kernel
+def _ramp_kernel(vg: float, vi: float, a_max: float, dt: float) -> float:
+    if vg - vi >= 0:
+        return min(vg, vi + a_max * dt)
+    return max(vg, vi - a_max * dt)
+
+
+@kernel
+def _tp_rollout_kernel(
+    data: NDArray[np.uint8],
+    res: float,
+    ox: float,
+    oy: float,
+    fx: F64,
+    fy: F64,
+    block_max: NDArray[np.uint8],
+    path_grid: F64,
+    goal_grid: F64,
+    plan_xy: F64,
+    start: F64,
+    vel: F64,
+    sample: F64,
+    cfg: F64,
+    flags: NDArray[np.bool_],
+    traj: F64,
+    terms: F64,
+) -> tuple[float, int, int]:
+    """generateTrajectory. Returns (cost, status, points stored in ``traj``); ``terms`` gets
+    (path_dist, goal_dist, occ_cost, heading_diff) when the rollout is legal.
+
+    ``start`` = (x, y, th), ``vel`` = odometry (vx, vy, w), ``sample`` = (vx, vy, w);
+    ``cfg`` = (acc_x, acc_y, acc_th, sim_time, sim_granularity, angular_sim_granularity,
+    heading_scoring_timestep, b_p, b_g, c_o, impossible_cost, goal_x, goal_y);
+    ``flags`` = (heading_scoring, simple_attractor); ``block_max`` is ``_block_max_kernel(data,
+    shift)`` for some shift, which is read back from the shapes (a global would be frozen into
+    numba's on-disk cache of every caller).
+    """
+    size_y, size_x = data.shape
+    block_shift = _block_shift_kernel(size_x, size_y, block_max)
+    acc_x, acc_y, acc_th = cfg[0], cfg[1], cfg[2]
+    sim_time = cfg[3]
+    hst = cfg[6]
+    b_p, b_g, c_o = cfg[7], cfg[8], cfg[9]
+    impossible = cfg[10]
+    heading_scoring = flags[0]
+    simple_attractor = flags[1]
+    vx_s, vy_s, w_s = sample[0], sample[1], sample[2]
+    n = _tp_steps_kernel(vx_s, vy_s, w_s, sim_time, cfg[4], cfg[5], heading_scoring)
+    dt = sim_time / n
+    t = 0.0
+    x, y, th = start[0], start[1], start[2]
+    vx, vy, w = vel[0], vel[1], vel[2]
+    path_dist = 0.0
+    goal_dist = 0.0
+    occ = 0.0
+    heading_diff = 0.0
+    cos_th = math.cos(th)
+    sin_th = math.sin(th)
+    trig_th = th
+    for k in range(n):
+        cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
+        if cx < 0:
+            return -1.0, OFF_MAP, k
+        if th != trig_th:
+            cos_th = math.cos(th)
+            sin_th = math.sin(th)
+            trig_th = th
+        centre = float(data[cy, cx])
+        f = _footprint_cost_above_kernel(
+            data, block_max, block_shift, res, ox, oy, fx, fy, x, y, th, cos_th, sin_th,
+            max(occ, centre),
+        )  # fmt: skip
+        if f < 0.0:
+            return -1.0, (OFF_MAP if f == -3.0 else COLLISION), k
+        occ = max(max(occ, f), centre)
+        if simple_attractor:
+            gdx = x - cfg[11]
+            gdy = y - cfg[12]
+            goal_dist = gdx * gdx + gdy * gdy
+        else:
+            update = True
+            if heading_scoring:
+                if t >= hst and t < hst + dt:
+                    heading_diff = _tp_heading_diff_kernel(
+                        data, res, ox, oy, plan_xy, cx, cy, x, y, th
+                    )
+                else:
+                    update = False
+            if update:
+                path_dist = path_grid[cy, cx]
+                goal_dist = goal_grid[cy, cx]
+                if impossible <= goal_dist or impossible <= path_dist:
+                    return -2.0, NO_PATH, k
+        traj[k, 0] = x
+        traj[k, 1] = y
+        traj[k, 2] = th
+        vx = _ramp_kernel(vx_s, vx, acc_x, dt)
+        vy = _ramp_kernel(vy_s, vy, acc_y, dt)
+        w = _ramp_kernel(w_s, w, acc_th, dt)
+        if vy == 0.0:
+            # vy * cos(pi/2 + th) is a zero: skipping it changes at most the sign of a zero.
+            nx = x + (vx * cos_th) * dt
+            ny = y + (vx * sin_th) * dt
+        else:
+            nx = x + (vx * cos_th + vy * math.cos(math.pi / 2 + th)) * dt
+            ny = y + (vx * sin_th + vy * math.sin(math.pi / 2 + th)) * dt
+        th = th + w * dt
+        x = nx
+        y = ny
+        t += dt
+    terms[0] = path_dist
+    terms[1] = goal_dist
+    terms[2] = occ
+    terms[3] = heading_diff
+    if heading_scoring:
+        cost = c_o * occ + b_p * path_dist + 0.3 * heading_diff + goal_dist * b_g
+    else:
+        cost = b_p * path_dist + goal_dist * b_g + c_o * occ
+    return cost, KEPT, n
+
+
+@kernel
+def _tp_steps_all_kernel(samples: F64, cfg: F64, heading_scoring: bool) -> NDArray[np.int64]:
+    """The step count of every sample (the rollout buffer's layout)."""
+    out = np.empty(samples.shape[0], dtype=np.int64)
+    for i in range(samples.shape[0]):
+        out[i] = _tp_steps_kernel(
+            samples[i, 0], samples[i, 1], samples[i, 2], cfg[3], cfg[4], cfg[5], heading_scoring
+        )
+    return out

@@ -1,0 +1,142 @@
+"""TrajectoryPlanner's sampling window and candidate list, and the originals' angle helpers.
+
+The window and samples follow createTrajectories (planners.md section 2, "Sampling window"):
+samples are accumulated by repeated addition of the step, as the original does, so they match it
+bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dwatune.planners._tp_search import (
+    GROUP_ESCAPE,
+    GROUP_FORWARD,
+    GROUP_HOLONOMIC,
+    GROUP_IN_PLACE,
+    GROUP_LATERAL,
+)
+from dwatune.planners.params import TrajectoryParams
+from dwatune.types import F64
+
+_LEADING_FLOAT = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)")
+
+
+def quat_yaw(yaw: float) -> float:
+    """Yaw after the original's round trip through a quaternion (setRPY, then tf2::getYaw).
+
+    This is how an odometry angular velocity above pi rad/s wraps.
+    """
+    half = yaw * 0.5
+    z = math.sin(half)
+    w = math.cos(half)
+    return math.atan2(2.0 * (0.0 * 0.0 + w * z), w * w + 0.0 - 0.0 - z * z)
+
+
+def shortest_angular_distance(a_from: float, a_to: float) -> float:
+    """angles::shortest_angular_distance: ``to - from`` normalised into (-pi, pi] with fmod."""
+    two_pi = 2.0 * math.pi
+    a = math.fmod(math.fmod(a_to - a_from, two_pi) + two_pi, two_pi)
+    return a - two_pi if a > math.pi else a
+
+
+def parse_y_vels(text: str) -> list[float]:
+    """The original's y_vels parsing: split on commas and spaces, each token read as a double.
+
+    A token that does not start with a number reads as 0 (as istream extraction leaves it).
+    """
+    values = []
+    for token in re.split(r"[, ]+", text):
+        m = _LEADING_FLOAT.match(token)
+        values.append(float(m.group(1)) if m else 0.0)
+    return values
+
+
+@dataclass(frozen=True, slots=True)
+class Window:
+    """The sampling window of one cycle."""
+
+    vx_min: float
+    vx_max: float
+    w_min: float
+    w_max: float
+    dvx: float
+    dw: float
+
+
+def sampling_window(
+    p: TrajectoryParams,
+    sim_period: float,
+    x: float,
+    y: float,
+    vx: float,
+    w: float,
+    goal: tuple[float, float] | None,
+) -> Window:
+    """Return the window around the odometry velocity (over h with ``dwa``, else sim_time)."""
+    max_vx = p.max_vel_x
+    if goal is not None:
+        max_vx = min(max_vx, math.hypot(goal[0] - x, goal[1] - y) / p.sim_time)
+    horizon = sim_period if p.dwa else p.sim_time
+    vx_max = max(min(max_vx, vx + p.acc_lim_x * horizon), p.min_vel_x)
+    vx_min = max(p.min_vel_x, vx - p.acc_lim_x * horizon)
+    w_max = min(p.max_vel_theta, w + p.acc_lim_theta * horizon)
+    w_min = max(p.min_vel_theta, w - p.acc_lim_theta * horizon)
+    dvx = (vx_max - vx_min) / (p.vx_samples - 1)
+    dw = (w_max - w_min) / (p.vtheta_samples - 1)
+    return Window(vx_min, vx_max, w_min, w_max, dvx, dw)
+
+
+def candidates(
+    p: TrajectoryParams, win: Window, escaping: bool, y_vels: list[float]
+) -> tuple[F64, F64, NDArray[np.int8]]:
+    """Return (samples (C, 3) as simulated, the unlimited w of each, group of each), in order.
+
+    The in-place samples are simulated at ``w' = sign(w) max(|w|, min_in_place)`` (w = 0 gives
+    ``-min_in_place``); their rules look at the unlimited ``w``. The list ends with the escape
+    sample.
+    """
+
+    def ramp(first: float, step: float, count: int) -> F64:
+        # add.accumulate sums left to right, as the original's repeated "+= step".
+        return np.add.accumulate(np.concatenate([[first], np.full(count - 1, step)]))
+
+    nvx, nw = p.vx_samples, p.vtheta_samples
+    ws = ramp(win.w_min, win.dw, nw)
+    blocks: list[F64] = []
+    if not escaping:
+        forward = np.zeros((nvx, nw, 4))
+        forward[:, :, 0] = ramp(win.vx_min, win.dvx, nvx)[:, None]
+        forward[:, 1:, 2] = ws[None, : nw - 1]
+        forward[:, :, 3] = forward[:, :, 2]
+        blocks.append(forward.reshape(-1, 4))
+        if p.holonomic_robot:
+            blocks.append(np.array([[0.1, 0.1, 0.0, 0.0], [0.1, -0.1, 0.0, 0.0]]))
+    mip = p.min_in_place_vel_theta
+    in_place = np.zeros((nw, 4))
+    in_place[:, 2] = np.where(ws > 0, np.maximum(ws, mip), np.minimum(ws, -1.0 * mip))
+    in_place[:, 3] = ws
+    blocks.append(in_place)
+    if p.holonomic_robot and y_vels:
+        lateral = np.zeros((len(y_vels), 4))
+        lateral[:, 1] = y_vels
+        blocks.append(lateral)
+    blocks.append(np.array([[p.escape_vel, 0.0, 0.0, 0.0]]))
+    groups = [GROUP_IN_PLACE] * nw
+    if not escaping:
+        holonomic = [GROUP_HOLONOMIC] * 2 if p.holonomic_robot else []
+        groups = [GROUP_FORWARD] * (nvx * nw) + holonomic + groups
+    if p.holonomic_robot:
+        groups += [GROUP_LATERAL] * len(y_vels)
+    groups.append(GROUP_ESCAPE)
+    arr = np.concatenate(blocks)
+    return (
+        np.ascontiguousarray(arr[:, :3]),
+        np.ascontiguousarray(arr[:, 3]),
+        np.array(groups, dtype=np.int8),
+    )

@@ -1,0 +1,133 @@
+"""An exact shortcut for the footprint cost inside a rollout (numba).
+
+A rollout only uses the footprint cost f through ``occ = max(occ, f, centre)`` and through
+``f < 0``. With the costmap's maxima over blocks of ``2^shift`` cells, the cells of one outline
+edge (all inside the bounding box of its end cells, as Bresenham never leaves it) are bounded by
+the blocks that box touches. When that bound is below 254 (no lethal or unknown cell can be on
+the edge) and not above the caller's floor ``max(occ, centre)``, the edge cannot change the
+result and is not rasterised; every other edge is rasterised exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dwatune._jit import kernel
+from dwatune.planners.footprint_cost import (
+    _footprint_cost_kernel,
+    _line_cost_kernel,
+    _world_to_cell_kernel,
+)
+from dwatune.types import F64
+
+BLOCK_SHIFT = 2
+
+
+@kernel
+def _block_max_kernel(data: NDArray[np.uint8], shift: int) -> NDArray[np.uint8]:
+    """The maximum of each ``2^shift`` square block of ``data`` (edge blocks clipped)."""
+    size_y, size_x = data.shape
+    by = (size_y + (1 << shift) - 1) >> shift
+    bx = (size_x + (1 << shift) - 1) >> shift
+    out = np.zeros((by, bx), dtype=np.uint8)
+    for y in range(size_y):
+        row = y >> shift
+        for x in range(size_x):
+            c = data[y, x]
+            col = x >> shift
+            if c > out[row, col]:
+                out[row, col] = c
+    return out
+
+
+@kernel
+def _edge_bound_kernel(
+    block_max: NDArray[np.uint8], shift: int, x0: int, y0: int, x1: int, y1: int
+) -> int:
+    """The largest block maximum over the blocks the box of two cells touches."""
+    bound = 0
+    for row in range(min(y0, y1) >> shift, (max(y0, y1) >> shift) + 1):
+        for col in range(min(x0, x1) >> shift, (max(x0, x1) >> shift) + 1):
+            bound = max(bound, block_max[row, col])
+    return bound
+
+
+@kernel
+def _footprint_cost_above_kernel(
+    data: NDArray[np.uint8],
+    block_max: NDArray[np.uint8],
+    shift: int,
+    resolution: float,
+    origin_x: float,
+    origin_y: float,
+    fx: F64,
+    fy: F64,
+    x: float,
+    y: float,
+    th: float,
+    cos_th: float,
+    sin_th: float,
+    floor: float,
+) -> float:
+    """The footprint cost at (x, y, th), or ``floor`` when the cost is known to be in [0, floor].
+
+    ``cos_th``/``sin_th`` are ``cos(th)``/``sin(th)``. Whenever the exact cost is negative or
+    above ``floor`` the exact cost is returned, so ``max(floor, result)`` and ``result < 0`` are
+    those of the exact cost. The edges are walked in the original's order (a vertex off the map
+    gives -3 unless an earlier edge gave -1 or -2); an edge (or, first, the whole footprint) whose
+    blocks hold nothing above ``floor`` and no 254 or 255 is not rasterised: it changes neither.
+    """
+    size_y, size_x = data.shape
+    k = fx.shape[0]
+    if k < 3 or shift < 0:
+        return _footprint_cost_kernel(data, resolution, origin_x, origin_y, fx, fy, x, y, th)
+    # First the whole footprint's box: in open space one look settles it.
+    lo_x = size_x
+    lo_y = size_y
+    hi_x = -1
+    hi_y = -1
+    for i in range(k):
+        cx, cy = _world_to_cell_kernel(
+            x + (fx[i] * cos_th - fy[i] * sin_th),
+            y + (fx[i] * sin_th + fy[i] * cos_th),
+            origin_x, origin_y, resolution, size_x, size_y,
+        )  # fmt: skip
+        if cx < 0:
+            break
+        lo_x = min(lo_x, cx)
+        hi_x = max(hi_x, cx)
+        lo_y = min(lo_y, cy)
+        hi_y = max(hi_y, cy)
+    else:
+        bound = _edge_bound_kernel(block_max, shift, lo_x, lo_y, hi_x, hi_y)
+        if bound < 254 and bound <= floor:
+            return floor
+    first_x, first_y = _world_to_cell_kernel(
+        x + (fx[0] * cos_th - fy[0] * sin_th),
+        y + (fx[0] * sin_th + fy[0] * cos_th),
+        origin_x, origin_y, resolution, size_x, size_y,
+    )  # fmt: skip
+    if first_x < 0:
+        return -3.0
+    ax, ay = first_x, first_y
+    best = floor
+    for i in range(k):
+        if i + 1 < k:
+            bx, by = _world_to_cell_kernel(
+                x + (fx[i + 1] * cos_th - fy[i + 1] * sin_th),
+                y + (fx[i + 1] * sin_th + fy[i + 1] * cos_th),
+                origin_x, origin_y, resolution, size_x, size_y,
+            )  # fmt: skip
+            if bx < 0:
+                return -3.0
+        else:
+            bx, by = first_x, first_y
+        bound = _edge_bound_kernel(block_max, shift, ax, ay, bx, by)
+        if bound >= 254 or bound > floor:
+            line = _line_cost_kernel(data, ax, ay, bx, by)
+            if line < 0:
+                return float(line)
+            best = max(best, float(line))
+        ax, ay = bx, by
+    return best

@@ -1,0 +1,54 @@
+"""The ROS wrappers' plan handling (base_local_planner goal_functions, planners.md section 2).
+
+Plans arrive already in the costmap frame, so the transform is the identity; what remains is the
+windowing of transformGlobalPlan and the pruning of prunePlan, with the originals' comparisons
+(squared distances; ``<=`` for the window, strict ``< 1`` for pruning).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dwatune.types import F64, Costmap
+
+
+def _check(plan: F64, pose: F64) -> None:
+    if plan.ndim != 2 or plan.shape[1] != 3:
+        msg = f"plan must be (K, 3), got {plan.shape}"
+        raise ValueError(msg)
+    if pose.shape[0] < 2:
+        msg = f"pose must hold at least x and y, got {pose.shape}"
+        raise ValueError(msg)
+
+
+def transform_plan(plan: F64, pose: F64, costmap: Costmap) -> F64:
+    """Return the part of ``plan`` the planner sees (transformGlobalPlan).
+
+    With ``R = max(W, H) / 2`` (costmap size in metres): start at the first point within R of the
+    robot (squared distance ``<= R^2``), copy points up to and including the first one beyond R.
+    Empty when no point is within R.
+    """
+    _check(plan, pose)
+    half = max(costmap.size_x * costmap.resolution / 2.0, costmap.size_y * costmap.resolution / 2.0)
+    threshold = half * half
+    dx = pose[0] - plan[:, 0]
+    dy = pose[1] - plan[:, 1]
+    outside = dx * dx + dy * dy > threshold
+    inside_idx = np.flatnonzero(~outside)
+    if inside_idx.size == 0:
+        return plan[:0].copy()
+    start = int(inside_idx[0])
+    beyond = np.flatnonzero(outside[start:])
+    stop = plan.shape[0] if beyond.size == 0 else start + int(beyond[0]) + 1
+    return plan[start:stop].copy()
+
+
+def prune_plan(plan: F64, pose: F64) -> F64:
+    """Return ``plan`` without its leading points 1 m or more from the robot (prunePlan)."""
+    _check(plan, pose)
+    dx = pose[0] - plan[:, 0]
+    dy = pose[1] - plan[:, 1]
+    near = np.flatnonzero(dx * dx + dy * dy < 1.0)
+    if near.size == 0:
+        return plan[:0].copy()
+    return plan[int(near[0]) :].copy()
