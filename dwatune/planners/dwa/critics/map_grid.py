@@ -1,0 +1,122 @@
+"""MapGridCostFunction: a path or goal distance grid read along the trajectory (planners.md 3).
+
+Each stored pose, optionally shifted ``xshift`` along its heading and ``yshift`` across it, must
+map to a cell (else -4, whatever ``stop_on_failure``); with ``stop_on_failure`` a cell holding
+the obstacle value N rejects with -3 and the unreachable value N + 1 with -2. Values aggregate
+as the last one, the sum, or the product (which starts at 1 and only multiplies while positive).
+Grid values are cells; a trajectory without poses costs 0 (1 for the product).
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dwatune._jit import kernel
+from dwatune.planners.dwa.generator import I64, Rollouts
+from dwatune.planners.footprint_cost import _world_to_cell_kernel
+from dwatune.types import F64, Costmap
+
+OFF_MAP = -4.0
+OBSTACLE = -3.0
+UNREACHABLE = -2.0
+
+
+class Aggregation(IntEnum):
+    """How a map-grid critic combines the values along a trajectory."""
+
+    LAST = 0
+    SUM = 1
+    PRODUCT = 2
+
+
+@kernel
+def _map_grid_kernel(
+    grid: F64,
+    resolution: float,
+    origin_x: float,
+    origin_y: float,
+    poses: F64,
+    trig: F64,
+    offsets: I64,
+    alive: NDArray[np.bool_],
+    xshift: float,
+    yshift: float,
+    stop_on_failure: bool,
+    aggregation: int,
+    out: F64,
+) -> None:
+    size_y, size_x = grid.shape
+    obstacle = float(size_x * size_y)
+    unreachable = obstacle + 1.0
+    half_pi = 0.5 * math.pi
+    for i in range(alive.shape[0]):
+        if not alive[i]:
+            continue
+        cost = 1.0 if aggregation == 2 else 0.0
+        for p in range(offsets[i], offsets[i + 1]):
+            px, py, th = poses[p, 0], poses[p, 1], poses[p, 2]
+            if xshift != 0.0:
+                px = px + xshift * trig[p, 0]
+                py = py + xshift * trig[p, 1]
+            if yshift != 0.0:
+                px = px + yshift * math.cos(th + half_pi)
+                py = py + yshift * math.sin(th + half_pi)
+            mx, my = _world_to_cell_kernel(px, py, origin_x, origin_y, resolution, size_x, size_y)
+            if mx < 0:
+                cost = -4.0
+                break
+            value = grid[my, mx]
+            if stop_on_failure and value == obstacle:
+                cost = -3.0
+                break
+            if stop_on_failure and value == unreachable:
+                cost = -2.0
+                break
+            if aggregation == 0:
+                cost = value
+            elif aggregation == 1:
+                cost += value
+            elif cost > 0.0:
+                cost *= value
+        out[i] = cost
+
+
+def map_grid_costs(
+    costmap: Costmap,
+    grid: F64,
+    rollouts: Rollouts,
+    alive: NDArray[np.bool_],
+    xshift: float = 0.0,
+    yshift: float = 0.0,
+    stop_on_failure: bool = True,
+    aggregation: Aggregation = Aggregation.LAST,
+) -> F64:
+    """Return each alive trajectory's grid cost (or -4 / -3 / -2); NaN where not alive.
+
+    ``grid`` (size_y, size_x) is read with ``costmap``'s geometry; its obstacle and unreachable
+    values are ``N`` and ``N + 1`` for ``N`` = its number of cells.
+    """
+    if grid.shape != costmap.data.shape:
+        msg = f"grid shape {grid.shape} differs from the costmap's {costmap.data.shape}"
+        raise ValueError(msg)
+    out = np.full(alive.shape[0], np.nan)
+    _map_grid_kernel(
+        np.ascontiguousarray(grid, dtype=np.float64),
+        float(costmap.resolution),
+        float(costmap.origin_x),
+        float(costmap.origin_y),
+        rollouts.poses,
+        rollouts.trig,
+        rollouts.offsets,
+        np.ascontiguousarray(alive),
+        float(xshift),
+        float(yshift),
+        bool(stop_on_failure),
+        int(aggregation),
+        out,
+    )
+    return out

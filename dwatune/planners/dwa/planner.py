@@ -1,0 +1,319 @@
+"""DWAPlannerROS and DWAPlanner: one control cycle of dwa_local_planner (planners.md section 4).
+
+Each cycle: a plan different from the previous tick's is a new plan (setPlan: the oscillation
+flags and the xy latch clear); the goal check move_base makes first; the plan window (and the
+pruning, which also trims the stored plan, with prune_plan); the critics' targets; then the
+stop-rotate controller within the xy tolerance of the goal, else the sampling (findBestPath) and
+the oscillation flag update.
+
+State kept between ticks, as the original keeps it: the oscillation flags, the xy latch, the
+rotating-to-goal flag, the stored (pruned) plan, the alignment critic's targets (only updated
+while far from the goal), and the map grids of the last sampling cycle, which the stop-rotate
+checks reuse because the original prepares its critics only when sampling. The grids are not
+part of :meth:`DWAPlanner.get_state`; after :meth:`DWAPlanner.set_state` they are those of a
+planner never prepared (every cell DBL_MAX) until the next sampling cycle.
+"""
+
+from __future__ import annotations
+
+import math
+from time import perf_counter
+from typing import Any, ClassVar
+
+import numpy as np
+
+from dwatune.planners.base import PlannerConfig
+from dwatune.planners.dwa import generator as gen
+from dwatune.planners.dwa.critics import CRITICS, OscillationCritic
+from dwatune.planners.dwa.goal import StopRotateState, goal_reached, position_reached, stop_rotate
+from dwatune.planners.dwa.scoring import Grids, Scales, Scored, score_samples
+from dwatune.planners.grids import densify_plan, goal_distance_grid, path_distance_grid
+from dwatune.planners.params import DWAParams
+from dwatune.planners.plan import prune_plan, transform_plan
+from dwatune.types import (
+    F64,
+    Costmap,
+    Decision,
+    DecisionStatus,
+    PlannerInput,
+    SampleSet,
+    SampleStatus,
+)
+
+ZERO = np.zeros(3)
+
+
+def _plan_list(plan: F64 | None) -> list[list[float]] | None:
+    return None if plan is None else plan.tolist()
+
+
+def _plan_array(value: Any) -> F64 | None:
+    return None if value is None else np.asarray(value, dtype=np.float64).reshape(-1, 3)
+
+
+class DWAPlanner:
+    """dwa_local_planner's DWAPlannerROS with its DWAPlanner, reproduced decision for decision.
+
+    ``keep_rollouts`` keeps every sample's trajectory in the decision's sample set. The sample
+    set's velocities are the samples; without use_dwa the command is the chosen sample's
+    first-step velocity (the sample ramped from the current velocity over one step). Its
+    totals are complete for every scored sample, where the original stops summing once a
+    sample is already worse than the best (that never changes the choice); terms of critics
+    after the one that rejected a sample, or of critics with scale 0, are NaN.
+    """
+
+    name: ClassVar[str] = "dwa"
+    Params: ClassVar[type[DWAParams]] = DWAParams
+
+    def __init__(self, config: PlannerConfig[DWAParams], keep_rollouts: bool = False) -> None:
+        self.config = config
+        self.keep_rollouts = keep_rollouts
+        p = config.params
+        self._osc = OscillationCritic(p.oscillation_reset_dist, p.oscillation_reset_angle)
+        self._goal = StopRotateState()
+        self._input_plan: F64 | None = None
+        self._global_plan: F64 | None = None
+        self._align_targets: F64 | None = None
+        self._grids: Grids | None = None
+
+    # -- state -------------------------------------------------------------------------------
+
+    def get_state(self) -> dict[str, Any]:
+        """Return the state between ticks (without the last cycle's grids) as JSON values."""
+        return {
+            "oscillation": self._osc.state(),
+            "xy_tolerance_latch": self._goal.latched,
+            "rotating_to_goal": self._goal.rotating,
+            "input_plan": _plan_list(self._input_plan),
+            "global_plan": _plan_list(self._global_plan),
+            "alignment_targets": _plan_list(self._align_targets),
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore what :meth:`get_state` returned (missing keys keep a fresh planner's values)."""
+        self._osc.restore(state.get("oscillation", {}))
+        self._goal = StopRotateState(
+            bool(state.get("xy_tolerance_latch", False)), bool(state.get("rotating_to_goal", False))
+        )
+        self._input_plan = _plan_array(state.get("input_plan"))
+        self._global_plan = _plan_array(state.get("global_plan"))
+        self._align_targets = _plan_array(state.get("alignment_targets"))
+        self._grids = None
+
+    # -- the cycle ---------------------------------------------------------------------------
+
+    def plan(self, inp: PlannerInput) -> Decision:
+        """Return this cycle's decision (planners.md section 4), updating the planner's state."""
+        start = perf_counter()
+        p = self.config.params
+        if inp.plan is None or inp.plan.shape[0] == 0:
+            return Decision(ZERO.copy(), DecisionStatus.NO_PLAN, "no_plan")
+        if self._input_plan is None or not np.array_equal(inp.plan, self._input_plan):
+            self._set_plan(inp.plan)
+        assert self._global_plan is not None
+        latch = p.latch_xy_goal_tolerance
+        if self._global_plan.shape[0] and goal_reached(
+            p, self._goal, inp.pose, inp.velocity, self._global_plan[-1], latch
+        ):
+            return Decision(ZERO.copy(), DecisionStatus.GOAL_REACHED, "goal_reached")
+        local = self._local_plan(inp)
+        if local.shape[0] == 0:
+            return Decision(ZERO.copy(), DecisionStatus.NO_PLAN, "no_plan")
+        front, scales = self._targets(inp, local)
+        if position_reached(p, self._goal, inp.pose, self._global_plan[-1], latch):
+            return self._stop_rotate(inp, scales, start)
+        return self._find_best_path(inp, local, front, scales, start)
+
+    def _set_plan(self, plan: F64) -> None:
+        self._osc.reset()
+        self._goal.latched = False
+        self._input_plan = plan.copy()
+        self._global_plan = plan.copy()
+
+    def _local_plan(self, inp: PlannerInput) -> F64:
+        """getLocalPlan: the window of the stored plan, pruned (stored plan too) if prune_plan."""
+        assert self._global_plan is not None
+        if self._global_plan.shape[0] == 0:
+            return self._global_plan.copy()
+        local = transform_plan(self._global_plan, inp.pose, inp.costmap)
+        if self.config.params.prune_plan and local.shape[0]:
+            pruned = prune_plan(local, inp.pose)
+            # the original erases as many points from the front of the stored plan
+            self._global_plan = self._global_plan[local.shape[0] - pruned.shape[0] :].copy()
+            local = pruned
+        return local
+
+    def _targets(self, inp: PlannerInput, local: F64) -> tuple[F64, Scales]:
+        """updatePlanAndLocalCosts: the nose goal's plan, and the scales (alignment's may be 0)."""
+        p = self.config.params
+        res = inp.costmap.resolution
+        pos = gen.as_f32(inp.pose)
+        px, py = float(pos[0]), float(pos[1])
+        gx, gy = float(local[-1, 0]), float(local[-1, 1])
+        sq_dist = (px - gx) * (px - gx) + (py - gy) * (py - gy)
+        fpd = p.forward_point_distance
+        angle = math.atan2(gy - py, gx - px)
+        front = local.copy()
+        front[-1, 0] = gx + fpd * math.cos(angle)
+        front[-1, 1] = gy + fpd * math.sin(angle)
+        b_p, b_g = res * p.path_distance_bias, res * p.goal_distance_bias
+        alignment = 0.0
+        if sq_dist > fpd * fpd * p.cheat_factor:
+            alignment = b_p
+            self._align_targets = local
+        scales = Scales(1.0, p.occdist_scale, b_g, alignment, b_p, b_g, p.twirling_scale)
+        return front, scales
+
+    def _prepare(self, costmap: Costmap, local: F64, front: F64) -> Grids:
+        """Each map-grid critic's prepare(): reset and seed its grid for this costmap."""
+        res = costmap.resolution
+        dense = densify_plan(local, res)
+        path, _ = path_distance_grid(costmap, dense)
+        goal, _ = goal_distance_grid(costmap, dense)
+        goal_front, _ = goal_distance_grid(costmap, densify_plan(front, res))
+        targets = self._align_targets
+        if targets is local:
+            alignment = path
+        else:
+            empty = np.zeros((0, 3))
+            aligned = densify_plan(targets if targets is not None else empty, res)
+            alignment, _ = path_distance_grid(costmap, aligned)
+        return Grids(goal_front, alignment, path, goal)
+
+    def _find_best_path(
+        self, inp: PlannerInput, local: F64, front: F64, scales: Scales, start: float
+    ) -> Decision:
+        p = self.config.params
+        t0 = perf_counter()
+        self._grids = self._prepare(inp.costmap, local, front)
+        t1 = perf_counter()
+        pos = gen.as_f32(inp.pose)
+        vel = gen.as_f32([inp.velocity[0], inp.velocity[1], gen.quaternion_yaw(inp.velocity[2])])
+        goal = gen.as_f32(local[-1])
+        lo, hi = gen.velocity_window(p, pos, vel, goal, self.config.sim_period)
+        samples = gen.sample_velocities(lo, hi, gen.sample_counts(p))
+        status = gen.speed_status(p, samples)
+        steps = gen.step_counts(p, samples)
+        status[(status == SampleStatus.KEPT) & (steps == 0)] = SampleStatus.NO_MOTION
+        rolled = gen.rollouts(p, pos, vel, samples, steps, status == SampleStatus.KEPT)
+        t2 = perf_counter()
+        scored = score_samples(
+            p, inp.costmap, self.config.footprint, rolled, status, self._grids, scales, self._osc
+        )
+        best = scored.best()
+        if best >= 0:
+            self._osc.update(pos, rolled.commands[best], p.min_vel_trans)
+        t3 = perf_counter()
+        sample_set = self._sample_set(samples, scored, scales, best, rolled, "window")
+        timings = {"prepare": t1 - t0, "rollout": t2 - t1, "critics": t3 - t2}
+        timings["total"] = perf_counter() - start
+        if best < 0:
+            return Decision(
+                ZERO.copy(),
+                DecisionStatus.NO_VALID_TRAJECTORY,
+                "sampling",
+                samples=sample_set,
+                timings=timings,
+            )
+        c = rolled.commands[best]
+        command = np.array([float(c[0]), float(c[1]), gen.quaternion_yaw(float(c[2]))])
+        cost = float(scored.total[best])
+        return Decision(
+            command, DecisionStatus.OK, "sampling", cost, samples=sample_set, timings=timings
+        )
+
+    def _check(
+        self, inp: PlannerInput, scales: Scales, sample: tuple[float, float, float]
+    ) -> Scored:
+        """DWAPlanner::checkTrajectory: one sample scored by every critic, flags cleared first.
+
+        A sample the generator refuses (too slow, too fast, no motion) leaves an empty
+        trajectory of zero velocity, which every critic scores 0: the check passes.
+        """
+        p = self.config.params
+        self._osc.reset()
+        pos = gen.as_f32(inp.pose)
+        vel = gen.as_f32([inp.velocity[0], inp.velocity[1], gen.quaternion_yaw(inp.velocity[2])])
+        samples = gen.as_f32([sample]).reshape(1, 3)
+        status = gen.speed_status(p, samples)
+        steps = gen.step_counts(p, samples)
+        status[(status == SampleStatus.KEPT) & (steps == 0)] = SampleStatus.NO_MOTION
+        if status[0] != SampleStatus.KEPT:
+            return Scored(np.full((1, len(CRITICS)), np.nan), np.zeros(1), status)
+        rolled = gen.rollouts(p, pos, vel, samples, steps, status == SampleStatus.KEPT)
+        grids = self._grids
+        if grids is None or grids.path.shape != inp.costmap.data.shape:
+            grids = Grids.fresh(inp.costmap.data.shape)
+        return score_samples(
+            p, inp.costmap, self.config.footprint, rolled, status, grids, scales, self._osc
+        )
+
+    def _stop_rotate(self, inp: PlannerInput, scales: Scales, start: float) -> Decision:
+        p = self.config.params
+        assert self._global_plan is not None
+        checks: list[tuple[tuple[float, float, float], Scored]] = []
+
+        def check(sample: tuple[float, float, float]) -> bool:
+            scored = self._check(inp, scales, sample)
+            checks.append((sample, scored))
+            return bool(scored.total[0] >= 0.0)
+
+        step = stop_rotate(
+            p,
+            self._goal,
+            inp.pose,
+            inp.velocity,
+            self._global_plan[-1],
+            self.config.sim_period,
+            p.latch_xy_goal_tolerance,
+            check,
+        )
+        status = DecisionStatus.OK if step.ok else DecisionStatus.NO_VALID_TRAJECTORY
+        sample_set = None
+        cost = float("nan")
+        if checks:
+            sample, scored = checks[-1]
+            samples = gen.as_f32([sample]).reshape(1, 3)
+            chosen = 0 if step.ok else -1
+            sample_set = self._sample_set(samples, scored, scales, chosen, None, step.mode)
+            cost = float(scored.total[0]) if step.ok else cost
+        timings = {"total": perf_counter() - start}
+        return Decision(
+            np.array(step.command, dtype=np.float64),
+            status,
+            step.mode,
+            cost,
+            samples=sample_set,
+            timings=timings,
+        )
+
+    def _sample_set(
+        self,
+        samples: gen.F32,
+        scored: Scored,
+        scales: Scales,
+        chosen: int,
+        rolled: gen.Rollouts | None,
+        group: str,
+    ) -> SampleSet:
+        s = samples.astype(np.float64)
+        n = s.shape[0]
+        chosen_rollout = rolled.of(chosen).copy() if rolled is not None and chosen >= 0 else None
+        every = None
+        if self.keep_rollouts and rolled is not None:
+            every = tuple(rolled.of(i).copy() for i in range(n))
+        return SampleSet(
+            vx=s[:, 0].copy(),
+            vy=s[:, 1].copy(),
+            omega=s[:, 2].copy(),
+            status=scored.status,
+            terms=scored.terms,
+            term_names=CRITICS,
+            term_scales=scales.as_array(),
+            total=scored.total,
+            group=np.zeros(n, dtype=np.int8),
+            group_names=(group,),
+            chosen=chosen,
+            chosen_rollout=chosen_rollout,
+            rollouts=every,
+        )

@@ -1,0 +1,161 @@
+"""SimpleScoredSamplingPlanner over arrays: every critic scores every sample still alive.
+
+The original scores one trajectory at a time: critics in order, a scale of 0 skips the critic,
+a negative cost rejects the trajectory with that code, else ``J += scale * cost``; it stops
+early once ``J`` exceeds the best so far, and keeps the first trajectory of the lowest
+``J >= 0`` (strict ``<``). Here each critic runs over all samples the earlier critics accepted,
+and the totals are summed in the same order with the same double operations, so every total
+equals the original's complete cost bit for bit and the choice (first index of the minimum)
+is the original's. The early stop only ever skipped terms of samples that could not win, so
+the totals reported here are complete where the original's would have been partial.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dwatune.footprint import Footprint
+from dwatune.planners.dwa.critics import (
+    CRITICS,
+    OscillationCritic,
+    map_grid_costs,
+    obstacle_costs,
+    twirling_costs,
+)
+from dwatune.planners.dwa.generator import Rollouts
+from dwatune.planners.params import DWAParams
+from dwatune.types import F64, Costmap, SampleStatus
+
+DBL_MAX = float(np.finfo(np.float64).max)
+"""What a MapGrid cell holds before its first prepare() (MapCell's initial target_dist)."""
+
+_STATUS_OF_CODE = np.array(
+    [
+        SampleStatus.KEPT,  # unused: 0 and -1 are no critic's codes
+        SampleStatus.KEPT,
+        SampleStatus.NO_PATH,  # -2 unreachable
+        SampleStatus.NO_PATH,  # -3 obstacle
+        SampleStatus.OFF_MAP,  # -4
+        SampleStatus.OSCILLATION,  # -5
+        SampleStatus.COLLISION,  # -6 footprint
+        SampleStatus.COLLISION,  # -7 centre off the map
+    ],
+    dtype=np.int8,
+)
+"""The status of each rejecting code, indexed by -code."""
+
+
+@dataclass(frozen=True, slots=True)
+class Grids:
+    """The four map-grid critics' grids as their last prepare() left them.
+
+    ``goal_front`` and ``goal`` are local-goal grids, ``alignment`` and ``path`` path grids;
+    ``alignment`` is often the ``path`` array itself (same plan, same costmap).
+    """
+
+    goal_front: F64
+    alignment: F64
+    path: F64
+    goal: F64
+
+    @classmethod
+    def fresh(cls, shape: tuple[int, int]) -> Grids:
+        """Return the grids of critics never prepared: every cell DBL_MAX (no failure)."""
+        g = np.full(shape, DBL_MAX)
+        return cls(g, g, g, g)
+
+
+@dataclass(frozen=True, slots=True)
+class Scales:
+    """Each critic's scale for one cycle, in :data:`CRITICS` order."""
+
+    oscillation: float
+    obstacle: float
+    goal_front: float
+    alignment: float
+    path: float
+    goal: float
+    twirling: float
+
+    def as_array(self) -> F64:
+        """Return the scales as a (7,) array in critic order."""
+        return np.array([getattr(self, name) for name in CRITICS], dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True)
+class Scored:
+    """Per-sample outcome: raw critic values (NaN where a critic did not run), totals, status."""
+
+    terms: F64
+    total: F64
+    status: NDArray[np.int8]
+
+    def best(self) -> int:
+        """Return the index of the first sample of the lowest total among the kept ones, or -1."""
+        kept = np.flatnonzero(self.status == SampleStatus.KEPT)
+        if kept.size == 0:
+            return -1
+        return int(kept[int(np.argmin(self.total[kept]))])
+
+
+def score_samples(
+    params: DWAParams,
+    costmap: Costmap,
+    footprint: Footprint,
+    rollouts: Rollouts,
+    status: NDArray[np.int8],
+    grids: Grids,
+    scales: Scales,
+    oscillation: OscillationCritic,
+) -> Scored:
+    """Run the critics in order over the samples whose ``status`` is KEPT (with rollouts).
+
+    Returns the raw values, the totals (the rejecting code for a rejected sample, NaN for one
+    never scored) and the statuses after the critics.
+    """
+    n = status.shape[0]
+    status = status.copy()
+    alive = status == SampleStatus.KEPT
+    terms = np.full((n, len(CRITICS)), np.nan)
+    total = np.where(alive, 0.0, np.nan)
+    fpd = params.forward_point_distance
+    for c, name in enumerate(CRITICS):
+        scale = getattr(scales, name)
+        if scale == 0.0 or not alive.any():
+            continue
+        if name == "oscillation":
+            raw = oscillation.costs(rollouts.commands)
+        elif name == "obstacle":
+            raw = obstacle_costs(
+                costmap,
+                footprint,
+                rollouts,
+                alive,
+                params.scaling_speed,
+                params.max_vel_trans,
+                params.max_scaling_factor,
+                params.sum_scores,
+            )
+        elif name == "twirling":
+            raw = twirling_costs(rollouts.commands)
+        else:
+            shift = fpd if name in ("goal_front", "alignment") else 0.0
+            stop = name in ("path", "goal")
+            raw = map_grid_costs(
+                costmap, getattr(grids, name), rollouts, alive, xshift=shift, stop_on_failure=stop
+            )
+        raw = np.where(alive, raw, np.nan)
+        terms[:, c] = raw
+        rejected = raw < 0.0
+        if rejected.any():
+            codes = raw[rejected]
+            status[rejected] = _STATUS_OF_CODE[(-codes).astype(np.int64)]
+            total[rejected] = codes
+            alive &= ~rejected
+        # the original multiplies only non-zero costs; J += cost in critic order
+        scaled = np.where(raw != 0.0, raw * scale, raw)
+        np.add(total, scaled, out=total, where=alive)
+    return Scored(terms, total, status)
