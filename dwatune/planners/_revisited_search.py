@@ -1,0 +1,204 @@
+"""Revisited DWA's search: every sample of the 3-D loop rolled out and scored (planners.md 6).
+
+Each moving sample is simulated and scored by TrajectoryPlanner's generateTrajectory
+(:func:`dwatune.planners._rollout_tp._tp_rollout_kernel`); dead-band samples are skipped. The
+best is the first sample of least cost among the legal ones (cost >= 0), as the original's
+``cost < best`` comparison in loop order keeps it. There are no other candidate blocks.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dwatune._jit import kernel
+from dwatune.planners._rollout_tp import KEPT, _tp_rollout_kernel, _tp_steps_all_kernel
+from dwatune.planners._tp_footprint import BLOCK_SHIFT, _block_max_kernel
+from dwatune.types import F64, Costmap, SampleStatus
+
+NO_MOTION = int(SampleStatus.NO_MOTION)
+
+
+@kernel
+def _revisited_search_kernel(
+    data: NDArray[np.uint8],
+    res: float,
+    ox: float,
+    oy: float,
+    fx: F64,
+    fy: F64,
+    block_max: NDArray[np.uint8],
+    path_grid: F64,
+    goal_grid: F64,
+    plan_xy: F64,
+    start: F64,
+    vel: F64,
+    cfg: F64,
+    flags: NDArray[np.bool_],
+    samples: F64,
+    moving: NDArray[np.bool_],
+    offsets: NDArray[np.int64],
+    buf: F64,
+    status: NDArray[np.int8],
+    total: F64,
+    terms: F64,
+    npts: NDArray[np.int64],
+    best_traj: F64,
+) -> tuple[int, float]:
+    """Roll out every sample; return (best index or -1, its cost).
+
+    Sample i's rollout is written to ``buf`` from row ``offsets[i]`` (all offsets 0 keep only
+    the best, copied to ``best_traj``); ``terms`` rows get the raw cost terms of legal samples.
+    """
+    best = -1
+    best_cost = -1.0
+    row = np.empty(4, dtype=np.float64)
+    for i in range(samples.shape[0]):
+        if not moving[i]:
+            status[i] = NO_MOTION
+            total[i] = math.nan
+            terms[i, :] = math.nan
+            npts[i] = 0
+            continue
+        traj = buf[offsets[i] :]
+        cost, st, n = _tp_rollout_kernel(
+            data, res, ox, oy, fx, fy, block_max, path_grid, goal_grid, plan_xy, start, vel,
+            samples[i], cfg, flags, traj, row,
+        )  # fmt: skip
+        npts[i] = n
+        status[i] = st
+        if st != KEPT:
+            total[i] = math.nan
+            terms[i, :] = math.nan
+            continue
+        total[i] = cost
+        terms[i, :] = row
+        if cost >= 0.0 and (best < 0 or cost < best_cost):
+            best = i
+            best_cost = cost
+            best_traj[:n] = traj[:n]
+    return best, best_cost
+
+
+@dataclass(frozen=True, slots=True)
+class SearchResult:
+    """Per-sample outcome of one search, in sample order.
+
+    ``terms`` (N, 4) is (path_dist, goal_dist, occ_cost, heading_diff), NaN where not scored;
+    ``rollouts`` holds every rollout when kept, else None. ``data`` is the costmap searched
+    and ``block_max`` its block maxima (what a later rollout on the same map needs).
+    """
+
+    data: NDArray[np.uint8]
+    block_max: NDArray[np.uint8]
+    status: NDArray[np.int8]
+    total: F64
+    terms: F64
+    best: int
+    best_cost: float
+    best_rollout: F64 | None
+    rollouts: tuple[F64, ...] | None
+
+
+def search(
+    costmap: Costmap,
+    footprint: F64,
+    path_grid: F64,
+    goal_grid: F64,
+    plan: F64,
+    start: F64,
+    velocity: F64,
+    cfg: F64,
+    flags: NDArray[np.bool_],
+    samples: F64,
+    moving: NDArray[np.bool_],
+    keep_rollouts: bool = False,
+    threads: int = 1,
+) -> SearchResult:
+    """Roll out and score ``samples`` (N, 3) from ``start`` (x, y, th) moving at ``velocity``.
+
+    ``cfg`` and ``flags`` are TrajectoryPlanner's rollout configuration (see
+    ``_tp_rollout_kernel``); ``moving`` False marks the dead-band samples, never rolled out.
+    ``threads`` > 1 splits the samples into chunks searched in parallel threads; the result does
+    not depend on it.
+    """
+    shape = costmap.data.shape
+    if path_grid.shape != shape or goal_grid.shape != shape:
+        msg = (
+            f"grids must have the costmap's shape {shape}, got {path_grid.shape} {goal_grid.shape}"
+        )
+        raise ValueError(msg)
+    smp = np.ascontiguousarray(samples, dtype=np.float64)
+    mov = np.ascontiguousarray(moving, dtype=np.bool_)
+    if smp.ndim != 2 or smp.shape[1] != 3 or mov.shape != (smp.shape[0],):
+        msg = f"samples must be (N, 3) with N moving flags, got {smp.shape} {mov.shape}"
+        raise ValueError(msg)
+    heading = bool(flags[0])
+    n = smp.shape[0]
+    steps = _tp_steps_all_kernel(smp, cfg, heading) if n else np.zeros(0, dtype=np.int64)
+    steps = np.where(mov, steps, 0)
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    longest = max(1, int(steps.max()) if n else 1)
+    if keep_rollouts:
+        np.cumsum(steps, out=offsets[1:])
+        buf = np.empty((max(1, int(offsets[-1])), 3))
+    else:
+        buf = np.empty((longest, 3))
+    status = np.zeros(n, dtype=np.int8)
+    total = np.full(n, np.nan)
+    terms = np.full((n, 4), np.nan)
+    npts = np.zeros(n, dtype=np.int64)
+    v = np.ascontiguousarray(footprint, dtype=np.float64)
+    data = np.ascontiguousarray(costmap.data)
+    block_max = _block_max_kernel(data, BLOCK_SHIFT)
+    fixed = (
+        data, costmap.resolution, costmap.origin_x, costmap.origin_y,
+        np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]), block_max,
+        np.ascontiguousarray(path_grid, dtype=np.float64),
+        np.ascontiguousarray(goal_grid, dtype=np.float64),
+        np.ascontiguousarray(plan[:, :2], dtype=np.float64),
+        np.ascontiguousarray(start, dtype=np.float64),
+        np.ascontiguousarray(velocity, dtype=np.float64),
+        cfg, flags,
+    )  # fmt: skip
+
+    def run(lo: int, hi: int) -> tuple[int, float, F64]:
+        own = buf if keep_rollouts else np.empty((longest, 3))
+        traj = np.empty((longest, 3))
+        b, c = _revisited_search_kernel(
+            *fixed, smp[lo:hi], mov[lo:hi], offsets[lo:hi], own,
+            status[lo:hi], total[lo:hi], terms[lo:hi], npts[lo:hi], traj,
+        )  # fmt: skip
+        return (lo + b if b >= 0 else -1), c, traj
+
+    chunks = max(1, min(threads, n // 256))
+    bounds = np.linspace(0, n, chunks + 1).astype(np.int64).tolist()
+    if chunks == 1:
+        parts = [run(0, n)]
+    else:
+        # The kernel releases the GIL; each chunk writes only its own rows.
+        with ThreadPoolExecutor(max_workers=chunks) as pool:
+            parts = list(pool.map(run, bounds[:-1], bounds[1:]))
+    # The first least cost over the chunks in order is the sequential loop's best.
+    best, best_cost, best_traj = -1, -1.0, np.empty((0, 3))
+    for b, c, traj in parts:
+        if b >= 0 and (best < 0 or c < best_cost):
+            best, best_cost, best_traj = b, c, traj
+    rollouts = None
+    if keep_rollouts:
+        rollouts = tuple(buf[offsets[i] : offsets[i] + npts[i]].copy() for i in range(n))
+    return SearchResult(
+        data=data,
+        block_max=block_max,
+        status=status,
+        total=total,
+        terms=terms,
+        best=int(best),
+        best_cost=float(best_cost) if best >= 0 else math.nan,
+        best_rollout=best_traj[: npts[best]].copy() if best >= 0 else None,
+        rollouts=rollouts,
+    )
