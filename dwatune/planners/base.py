@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import difflib
 import importlib
+import inspect
 from dataclasses import dataclass
 from importlib.metadata import entry_points
 from typing import Any, ClassVar, Generic, Protocol, TypeVar, cast, runtime_checkable
@@ -58,6 +59,19 @@ class Planner(Protocol):
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state returned by :meth:`get_state`."""
         ...
+
+
+def build_planner(
+    cls: type[Planner], config: PlannerConfig[Any], keep_rollouts: bool = False
+) -> Planner:
+    """Return a fresh ``cls(config)``; ``keep_rollouts`` asks it to keep every rollout, where it
+    has rollouts (a planner without that keyword is built without it)."""
+    wants = keep_rollouts and "keep_rollouts" in inspect.signature(cls).parameters
+    try:
+        return cls(config, keep_rollouts=True) if wants else cls(config)  # type: ignore[call-arg]
+    except TypeError as err:
+        msg = f"planner {cls.__name__} cannot be built from a PlannerConfig ({err})"
+        raise PlannerError(msg) from err
 
 
 def available() -> dict[str, str]:

@@ -1,0 +1,1 @@
+"""Planner plugins used by the tests, loaded as ``tests.plugins.<module>:<Class>``."""
