@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 
 from dwatune import __version__
-from dwatune.cli import info, make_sample, ticks
+from dwatune.cli import info, make_sample, planners, plot_replay, profile, replay, tick, ticks
 from dwatune.cli._common import configure_logging
 
 app = typer.Typer(
@@ -17,9 +17,14 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     add_completion=False,
 )
+app.command("replay")(replay.command)
+app.command("plot-replay")(plot_replay.command)
 app.command("info")(info.command)
 app.command("ticks")(ticks.command)
 app.command("make-sample")(make_sample.command)
+app.command("planners")(planners.command)
+app.add_typer(profile.app, name="profile")
+app.command("tick")(tick.command)
 
 
 def _version(value: bool) -> None:

@@ -263,8 +263,8 @@ class RecordingWriter:
     ) -> None:
         """Write a nav_msgs/Odometry; ``twist`` is ``(vx, vy, wz)`` in ``child_frame_id``."""
         cov = np.zeros(36)
-        p = self._new("geometry_msgs/msg/PoseWithCovariance", pose=self._pose(pose), covariance=cov)
-        v = self._new(
+        p = self.new("geometry_msgs/msg/PoseWithCovariance", pose=self._pose(pose), covariance=cov)
+        v = self.new(
             "geometry_msgs/msg/TwistWithCovariance", twist=self._twist(twist), covariance=cov
         )
         header = self._header(topic, stamp_ns, frame_id)
@@ -315,7 +315,7 @@ class RecordingWriter:
             raise RecordingError(f"{topic}: poses must be an (N, 3) array, got {arr.shape}")
         header = self._header(topic, stamp_ns, frame_id)
         stamped = [
-            self._new("geometry_msgs/msg/PoseStamped", header=header, pose=self._pose(p))
+            self.new("geometry_msgs/msg/PoseStamped", header=header, pose=self._pose(p))
             for p in arr
         ]
         self._send(topic, t_ns, "nav_msgs/msg/Path", header=header, poses=stamped)
@@ -348,12 +348,12 @@ class RecordingWriter:
         items: list[Msg] = []
         for stamp_ns, parent, child, pose in transforms:
             x, y, yaw = _pose(pose, f"{topic} transform {parent}->{child}", self._finite)
-            shift = self._new("geometry_msgs/msg/Vector3", x=x, y=y, z=0.0)
+            shift = self.new("geometry_msgs/msg/Vector3", x=x, y=y, z=0.0)
             turn = self._quaternion(yaw)
-            tf = self._new("geometry_msgs/msg/Transform", translation=shift, rotation=turn)
+            tf = self.new("geometry_msgs/msg/Transform", translation=shift, rotation=turn)
             header = self._header(topic, stamp_ns, parent)
             msgtype = "geometry_msgs/msg/TransformStamped"
-            items.append(self._new(msgtype, header=header, child_frame_id=child, transform=tf))
+            items.append(self.new(msgtype, header=header, child_frame_id=child, transform=tf))
         self._send(topic, t_ns, "tf2_msgs/msg/TFMessage", transforms=items)
 
     def occupancy_grid(
@@ -371,7 +371,7 @@ class RecordingWriter:
         cells = np.asarray(data)
         if cells.ndim != 2 or cells.size == 0 or cells.min() < -128 or cells.max() > 127:
             raise RecordingError(f"{topic}: data must be a non-empty (H, W) array of int8 values")
-        info = self._new(
+        info = self.new(
             "nav_msgs/msg/MapMetaData",
             map_load_time=self._stamp(stamp_ns),
             resolution=float(resolution),
@@ -400,46 +400,51 @@ class RecordingWriter:
 
     # -- helpers --------------------------------------------------------------------------------
 
-    def _new(self, typename: str, **fields: Msgarg) -> Msg:
+    def new(self, typename: str, **fields: Msgarg) -> Msg:
+        """Return a message object of ``typename`` (for :meth:`message`)."""
         return self._store.types[typename](**fields)
 
     def _stamp(self, stamp_ns: int) -> Msg:
         if stamp_ns < 0:
             raise RecordingError(f"negative header stamp {stamp_ns}")
         sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
-        return self._new("builtin_interfaces/msg/Time", sec=sec, nanosec=nanosec)
+        return self.new("builtin_interfaces/msg/Time", sec=sec, nanosec=nanosec)
 
     def _header(self, topic: str, stamp_ns: int, frame_id: str) -> Msg:
         stamp = self._stamp(stamp_ns)
         if self._ros1:
             seq = self._seq.get(topic, 0)
-            return self._new("std_msgs/msg/Header", seq=seq, stamp=stamp, frame_id=frame_id)
-        return self._new("std_msgs/msg/Header", stamp=stamp, frame_id=frame_id)
+            return self.new("std_msgs/msg/Header", seq=seq, stamp=stamp, frame_id=frame_id)
+        return self.new("std_msgs/msg/Header", stamp=stamp, frame_id=frame_id)
 
     def _quaternion(self, yaw: float) -> Msg:
         z, w = math.sin(yaw / 2.0), math.cos(yaw / 2.0)
-        return self._new("geometry_msgs/msg/Quaternion", x=0.0, y=0.0, z=z, w=w)
+        return self.new("geometry_msgs/msg/Quaternion", x=0.0, y=0.0, z=z, w=w)
 
     def _pose(self, value: ArrayLike) -> Msg:
         x, y, yaw = _pose(value, "pose", self._finite)
-        position = self._new("geometry_msgs/msg/Point", x=x, y=y, z=0.0)
-        return self._new(
+        position = self.new("geometry_msgs/msg/Point", x=x, y=y, z=0.0)
+        return self.new(
             "geometry_msgs/msg/Pose", position=position, orientation=self._quaternion(yaw)
         )
 
     def _twist(self, value: ArrayLike) -> Msg:
         vx, vy, wz = _pose(value, "twist", self._finite)
-        linear = self._new("geometry_msgs/msg/Vector3", x=vx, y=vy, z=0.0)
-        angular = self._new("geometry_msgs/msg/Vector3", x=0.0, y=0.0, z=wz)
-        return self._new("geometry_msgs/msg/Twist", linear=linear, angular=angular)
+        linear = self.new("geometry_msgs/msg/Vector3", x=vx, y=vy, z=0.0)
+        angular = self.new("geometry_msgs/msg/Vector3", x=0.0, y=0.0, z=wz)
+        return self.new("geometry_msgs/msg/Twist", linear=linear, angular=angular)
 
     def _serialize(self, msg: Msg) -> bytes:
         if self._ros1:
             return bytes(self._store.serialize_ros1(msg, msg.__msgtype__))
         return bytes(self._store.serialize_cdr(msg, msg.__msgtype__, little_endian=True))
 
+    def message(self, topic: str, t_ns: int, typename: str, **fields: Msgarg) -> None:
+        """Write a message of any type the typestore knows, built from ``fields``."""
+        self._send(topic, t_ns, typename, **fields)
+
     def _send(self, topic: str, t_ns: int, typename: str, **fields: Msgarg) -> None:
-        data = self._serialize(self._new(typename, **fields))
+        data = self._serialize(self.new(typename, **fields))
         self._emit(topic, typename, t_ns, data)
 
     def _emit(

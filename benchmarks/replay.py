@@ -1,0 +1,119 @@
+"""End-to-end replay throughput: ticks per second, where the time goes, and peak memory.
+
+Generates the synthetic robot of ``read.py`` (an ellipse in a walled room: /odom 50 Hz, /scan
+15 Hz x 1080 beams, /tf 50 Hz, /plan 1 Hz x 200 poses, /cmd_vel 20 Hz) for 10 and 40 minutes,
+and replays each through ``dwa`` with the Ridgeback profile (default sample counts, 3 x 10 x 20)
+at 20 Hz, each in its own process (one core: numba and BLAS limited to one thread) so that peak
+RSS is that replay's alone. Prints ticks/s, multiples of real time, the share of the wall time
+spent opening and decoding the recording and resampling it, updating the costmap, and planning,
+and the peak RSS. The aim: at least 500 ticks/s (25x real time) and flat memory. Run::
+
+    /work/venv/bin/python benchmarks/replay.py [--minutes 10 40] [--planner dwa] [--keep DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+
+def child(path: Path, planner: str, profile: Path) -> dict[str, float]:
+    """Replay ``path`` in this process; return the timings and peak RSS."""
+    from dwatune.replay import prepare_replay
+
+    start = time.perf_counter()
+    replay = prepare_replay([path], planner, [profile])
+    opened = time.perf_counter()
+    ticks = costmap_ms = plan_ms = 0.0
+    for tick in replay.ticks():
+        ticks += 1
+        costmap_ms += tick.row["costmap_ms"]
+        plan_ms += tick.row["plan_ms"]
+    end = time.perf_counter()
+    return {
+        "ticks": ticks,
+        "open_s": opened - start,
+        "loop_s": end - opened,
+        "costmap_s": costmap_ms / 1e3,
+        "plan_s": plan_ms / 1e3,
+        "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+
+
+def generate(folder: Path, minutes: float, con: Console) -> Path:
+    """The synthetic recording of ``minutes`` (reused if ``folder`` already holds it)."""
+    sys.path.insert(0, str(HERE))
+    from read import write
+
+    path = folder / f"replay_bench_{minutes:g}min.mcap"
+    if not path.exists():
+        start = time.perf_counter()
+        write(path, "mcap", minutes * 60.0)
+        con.print(f"generated {path.name} in {time.perf_counter() - start:.0f} s (not measured)")
+    return path
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, nargs="+", default=[10.0, 40.0])
+    parser.add_argument("--planner", default="dwa")
+    parser.add_argument("--profile", type=Path, default=None)
+    parser.add_argument("--keep", type=Path, default=None, help="Folder to keep recordings in.")
+    parser.add_argument("--child", type=Path, default=None, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    profile = args.profile or ROOT / "profiles" / f"ridgeback_{args.planner}.yaml"
+    if args.child is not None:
+        print(json.dumps(child(args.child, args.planner, profile)))
+        return
+    con = Console()
+    folder = args.keep or Path(tempfile.mkdtemp(prefix="dwatune-bench-"))
+    folder.mkdir(parents=True, exist_ok=True)
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+           "OPENBLAS_NUM_THREADS": "1"}  # fmt: skip
+    table = Table(title=f"replay through {args.planner} ({profile.name}) at 20 Hz")
+    for col in ("recording", "ticks", "ticks/s", "x real time", "open+decode", "ticks+rows",
+                "costmap", "planning", "peak RSS MB"):  # fmt: skip
+        table.add_column(col, justify="right")
+    for minutes in args.minutes:
+        path = generate(folder, minutes, con)
+        # A first run in its own process compiles (or loads) the numba cache; not measured.
+        cmd = [sys.executable, __file__, "--planner", args.planner, "--profile", str(profile)]
+        subprocess.run([*cmd, "--child", str(generate(folder, 0.2, con))], env=env, check=True,
+                       capture_output=True)  # fmt: skip
+        out = subprocess.run([*cmd, "--child", str(path)], env=env, check=True,
+                             capture_output=True, text=True)  # fmt: skip
+        r = json.loads(out.stdout)
+        total = r["open_s"] + r["loop_s"]
+        rest = r["loop_s"] - r["costmap_s"] - r["plan_s"]
+        rate = r["ticks"] / total
+        table.add_row(
+            f"{minutes:g} min",
+            f"{r['ticks']:.0f}",
+            f"{rate:.0f}",
+            f"{rate / 20.0:.1f}",
+            f"{100 * r['open_s'] / total:.0f} %",
+            f"{100 * rest / total:.0f} %",
+            f"{100 * r['costmap_s'] / total:.0f} %",
+            f"{100 * r['plan_s'] / total:.0f} %",
+            f"{r['rss_mb']:.0f}",
+        )
+    con.print(table)
+    con.print("ticks+rows: resampling the recording into ticks, moving scans and plans into odom, "
+              "and building each tick's result row (clearance included).")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Figures: each function draws on the Axes it is given and returns what it drew."""

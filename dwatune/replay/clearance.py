@@ -1,0 +1,79 @@
+"""How close a trajectory comes to obstacles: predicted collisions and clearance in metres.
+
+The footprint's outline (the part base_local_planner checks) is sampled every quarter cell;
+clearance is the smallest distance from a sampled outline point's cell to the nearest lethal
+cell, cell centre to cell centre, over every pose of the trajectory. It is 0 when the outline
+crosses a lethal cell: a predicted collision.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import distance_transform_edt
+
+from dwatune.footprint import Footprint
+from dwatune.types import Cost, Costmap
+
+F64 = NDArray[np.float64]
+
+
+def outline_points(footprint: Footprint, spacing: float) -> F64:
+    """Points (M, 2) along the closed outline of ``footprint``, at most ``spacing`` apart."""
+    v = footprint.vertices
+    if v.shape[0] < 3:
+        return v.copy()
+    parts = []
+    for a, b in zip(v, np.roll(v, -1, axis=0), strict=True):
+        n = max(1, math.ceil(float(np.hypot(*(b - a))) / spacing))
+        s = np.arange(n) / n
+        parts.append(a + s[:, None] * (b - a))
+    return np.concatenate(parts)
+
+
+class ObstacleDistance:
+    """The distance (m) from every cell of one costmap to its nearest lethal cell.
+
+    Computed once per costmap (an exact Euclidean distance transform, scipy's) and looked up for
+    every trajectory planned on it. With no lethal cell every distance is +inf.
+    """
+
+    def __init__(self, costmap: Costmap) -> None:
+        self.costmap = costmap
+        free = costmap.data != Cost.LETHAL
+        if free.all():
+            self.metres: F64 = np.full(free.shape, np.inf)
+        else:
+            self.metres = np.asarray(distance_transform_edt(free), dtype=np.float64)
+            self.metres *= costmap.resolution
+
+    def along(self, footprint: Footprint, poses: F64) -> float:
+        """Return the clearance of ``footprint`` over ``poses`` (T, 3); +inf with no lethal
+        cell, NaN when no outline point is on the map."""
+        cm = self.costmap
+        pts = outline_points(footprint, cm.resolution / 4.0)
+        c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+        x = poses[:, 0:1] + c * pts[:, 0] - s * pts[:, 1]
+        y = poses[:, 1:2] + s * pts[:, 0] + c * pts[:, 1]
+        mx = np.floor((x - cm.origin_x) / cm.resolution)
+        my = np.floor((y - cm.origin_y) / cm.resolution)
+        on = (mx >= 0) & (my >= 0) & (mx < cm.size_x) & (my < cm.size_y)
+        if not on.any():
+            return math.nan
+        return float(self.metres[my[on].astype(np.intp), mx[on].astype(np.intp)].min())
+
+
+def constant_velocity_rollout(pose: F64, command: F64, horizon_s: float, step_s: float) -> F64:
+    """Poses (T, 3) of the robot holding ``command`` for ``horizon_s`` from ``pose`` (Euler)."""
+    n = max(1, math.ceil(horizon_s / step_s))
+    out = np.empty((n + 1, 3))
+    x, y, th = (float(v) for v in pose)
+    vx, vy, w = (float(v) for v in command)
+    for k in range(n + 1):
+        out[k] = (x, y, th)
+        x += (vx * math.cos(th) - vy * math.sin(th)) * step_s
+        y += (vx * math.sin(th) + vy * math.cos(th)) * step_s
+        th += w * step_s
+    return out

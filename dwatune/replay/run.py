@@ -1,0 +1,233 @@
+"""Open-loop replay: every tick of a recording through a planner, one result row per tick.
+
+The robot moves as recorded; at each controller tick the planner sees the local costmap (built
+from the recorded scans, or the recorded costmap), the odometry and the plan, and its decision is
+recorded beside what the robot really did. Rows are produced as ticks are planned, so an
+interrupted or failing replay keeps every finished tick.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal, Protocol
+
+import numpy as np
+
+from dwatune.costmap import LocalCostmap, RecordedCostmaps
+from dwatune.decisions import status_counts
+from dwatune.errors import RecordingError
+from dwatune.planners.base import Planner, build_planner, load_planner
+from dwatune.profiles import Profile, resolve_profile
+from dwatune.recording import ReadOptions, Recording, open_recording
+from dwatune.replay.clearance import ObstacleDistance, constant_velocity_rollout
+from dwatune.types import Decision, DecisionStatus, Frame, PlannerInput, SampleStatus
+
+log = logging.getLogger(__name__)
+
+PlanChoice = Literal["recorded", "odom-future"]
+CostmapChoice = Literal["scans", "recorded"]
+
+# Statuses that mean the limits removed a sample before any rollout.
+_LIMITS = (SampleStatus.TOO_SLOW, SampleStatus.TOO_FAST, SampleStatus.NO_MOTION)
+_ILLEGAL = (
+    SampleStatus.COLLISION,
+    SampleStatus.OFF_MAP,
+    SampleStatus.NO_PATH,
+    SampleStatus.OSCILLATION,
+)
+# Horizon (s) over which a command without a rollout (eband) is checked for collisions.
+COMMAND_HORIZON_S = 1.7
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayOptions:
+    """What to replay: span (s from the recording's start), plan and costmap sources."""
+
+    start_s: float | None = None
+    end_s: float | None = None
+    plan: PlanChoice = "recorded"
+    costmap: CostmapChoice = "scans"
+    read: ReadOptions = field(default_factory=ReadOptions)
+
+
+@dataclass(frozen=True, slots=True)
+class TickResult:
+    """One tick as the replay saw and decided it (the row, and the objects behind it)."""
+
+    row: dict[str, Any]
+    frame: Frame
+    input: PlannerInput
+    decision: Decision
+
+
+class TickSink(Protocol):
+    """Receives every tick as it is planned (e.g. the MCAP writer)."""
+
+    def add(self, tick: TickResult) -> None:
+        """Take one planned tick."""
+
+
+@dataclass(slots=True)
+class Replay:
+    """A prepared replay: the opened recording, resolved profile and a fresh planner."""
+
+    recording: Recording
+    profile: Profile[Any]
+    planner: Planner
+    planner_name: str
+    options: ReplayOptions
+
+    def ticks(self) -> Iterator[TickResult]:
+        """Yield each tick's result in time order (the planner keeps its state across them)."""
+        rec, opts, profile = self.recording, self.options, self.profile
+        start_ns = None if opts.start_s is None else rec.start_ns + round(opts.start_s * 1e9)
+        end_ns = None if opts.end_s is None else rec.start_ns + round(opts.end_s * 1e9)
+        recorded = RecordedCostmaps(rec) if opts.costmap == "recorded" else None
+        if recorded is not None:
+            # Ticks start once a costmap exists, as they start once odometry and a plan do.
+            first = int(recorded.times[0])
+            start_ns = first if start_ns is None else max(start_ns, first)
+        local = LocalCostmap(profile.costmap, profile.footprint, frame_id=rec.odom_frame)
+        source = recorded or local
+        frames = rec.ticks(
+            profile.controller_frequency,
+            plan=opts.plan,
+            require_scans=opts.costmap == "scans",
+            start_ns=start_ns,
+            end_ns=end_ns,
+            plan_time="tick",
+        )
+        distance: ObstacleDistance | None = None
+        for frame in frames:
+            t0 = time.perf_counter()
+            costmap = source.update(frame.pose, frame.scans, frame.time_ns)
+            t1 = time.perf_counter()
+            if distance is None or distance.costmap is not costmap:
+                distance = ObstacleDistance(costmap)
+            plan = None if frame.plan is None else frame.plan.poses
+            inp = PlannerInput(costmap, frame.pose, frame.velocity, plan, frame.time_ns)
+            decision = self.planner.plan(inp)
+            t2 = time.perf_counter()
+            row = _row(rec, frame, decision, distance, profile, t1 - t0, t2 - t1)
+            yield TickResult(row, frame, inp, decision)
+
+
+def _row(
+    rec: Recording,
+    frame: Frame,
+    decision: Decision,
+    distance: ObstacleDistance,
+    profile: Profile[Any],
+    costmap_s: float,
+    plan_s: float,
+) -> dict[str, Any]:
+    cmd = frame.cmd if frame.cmd is not None else np.full(3, np.nan)
+    row: dict[str, Any] = {
+        "tick": frame.index,
+        "time_s": (frame.time_ns - rec.start_ns) / 1e9,
+        "stamp_ns": frame.time_ns,
+        "x": frame.pose[0],
+        "y": frame.pose[1],
+        "yaw": frame.pose[2],
+        "vx": frame.velocity[0],
+        "vy": frame.velocity[1],
+        "omega": frame.velocity[2],
+        "cmd_vx": decision.command[0],
+        "cmd_vy": decision.command[1],
+        "cmd_omega": decision.command[2],
+        "rec_vx": cmd[0],
+        "rec_vy": cmd[1],
+        "rec_omega": cmd[2],
+        "status": decision.status.value,
+        "mode": decision.mode,
+        "has_plan": frame.plan is not None,
+    }
+    samples = decision.samples
+    if samples is not None:
+        counts = status_counts(samples)
+        limited = sum(counts[s.name.lower()] for s in _LIMITS)
+        illegal = sum(counts[s.name.lower()] for s in _ILLEGAL)
+        row["samples_tried"] = len(samples)
+        row["samples_within_limits"] = len(samples) - limited
+        row["samples_collision_free"] = len(samples) - limited - illegal
+        row["samples_kept"] = counts["kept"]
+        chosen = samples.chosen
+        row["best_total"] = samples.total[chosen] if chosen >= 0 else math.nan
+        for i, name in enumerate(samples.term_names):
+            row[f"term_{name}"] = samples.terms[chosen, i] if chosen >= 0 else math.nan
+        rollout = samples.chosen_rollout
+    else:
+        row.update(samples_tried=0, samples_within_limits=0, samples_collision_free=0)
+        row.update(samples_kept=0, best_total=decision.cost)
+        rollout = None
+    moving = bool(np.any(decision.command != 0.0))
+    if rollout is None and decision.status is DecisionStatus.OK and moving:
+        rollout = constant_velocity_rollout(
+            frame.pose, decision.command, COMMAND_HORIZON_S, 1.0 / profile.controller_frequency
+        )
+    if rollout is None or rollout.shape[0] == 0:
+        row["clearance_m"] = math.nan
+        row["predicted_collision"] = False
+    else:
+        row["clearance_m"] = distance.along(profile.footprint, rollout)
+        row["predicted_collision"] = bool(row["clearance_m"] == 0.0)
+    here = distance.along(profile.footprint, frame.pose[None, :])
+    row["actual_clearance_m"] = here
+    row["actual_collision"] = bool(here == 0.0)
+    row["costmap_ms"] = 1e3 * costmap_s
+    row["plan_ms"] = 1e3 * plan_s
+    return row
+
+
+def prepare_replay(
+    paths: Sequence[Path],
+    planner: str,
+    profiles: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    options: ReplayOptions | None = None,
+    keep_rollouts: bool = False,
+) -> Replay:
+    """Open the recording, resolve the profile and build the planner; nothing is planned yet.
+
+    Raises:
+        PlannerError: The planner is unknown.
+        ProfileError: A profile file or override is invalid.
+        RecordingError: The recording lacks what the replay needs (named in the message).
+    """
+    opts = options or ReplayOptions()
+    cls = load_planner(planner)
+    profile = resolve_profile(cls.Params, profiles, sets)
+    read = opts.read
+    if opts.costmap == "recorded" and not read.read_costmap:
+        read = ReadOptions(**{**_fields(read), "read_costmap": True})
+    rec = open_recording(paths, read)
+    rec.require_odom()
+    if opts.plan == "recorded" and rec.plan is None:
+        msg = (
+            f"{rec.name}: no global plan (nav_msgs/Path) found; name its topic with --plan-topic, "
+            "or replay with --plan odom-future (the robot's own recorded path as the plan)"
+        )
+        raise RecordingError(msg)
+    if opts.costmap == "recorded" and not rec.costmaps:
+        msg = (
+            f"{rec.name}: no recorded local costmap (nav_msgs/OccupancyGrid) found; name it with "
+            "--costmap-topic, or build the costmap from scans with --costmap scans"
+        )
+        raise RecordingError(msg)
+    if opts.costmap == "scans" and not rec.scans:
+        msg = (
+            f"{rec.name}: no laser scans (sensor_msgs/LaserScan) to build the costmap from; "
+            "name them with --scan-topic, or use a recorded costmap with --costmap recorded"
+        )
+        raise RecordingError(msg)
+    config = profile.config()
+    return Replay(rec, profile, build_planner(cls, config, keep_rollouts), planner, opts)
+
+
+def _fields(read: ReadOptions) -> dict[str, Any]:
+    return {name: getattr(read, name) for name in read.__dataclass_fields__}

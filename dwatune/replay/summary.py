@@ -1,0 +1,71 @@
+"""The replay summary: what a tuner reads first, computed from the per-tick table alone."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+AXES = ("vx", "vy", "omega")
+
+
+def _f(value: Any) -> float | None:
+    """A JSON-safe float: NaN and infinities become None."""
+    v = float(value)
+    return v if math.isfinite(v) else None
+
+
+def agreement(commanded: np.ndarray, recorded: np.ndarray) -> dict[str, Any]:
+    """RMSE and Pearson correlation of two series, over the ticks where both are finite.
+
+    The correlation is None when fewer than two ticks pair up or either series is constant.
+    """
+    both = np.isfinite(commanded) & np.isfinite(recorded)
+    a, b = commanded[both], recorded[both]
+    n = int(a.shape[0])
+    if n == 0:
+        return {"ticks": 0, "rmse": None, "pearson": None}
+    rmse = math.sqrt(float(np.mean((a - b) ** 2)))
+    pearson = None
+    if n >= 2 and np.ptp(a) > 0.0 and np.ptp(b) > 0.0:
+        pearson = _f(np.corrcoef(a, b)[0, 1])
+    return {"ticks": n, "rmse": rmse, "pearson": pearson}
+
+
+def summarize(ticks: pd.DataFrame) -> dict[str, Any]:
+    """Return the summary of a replay's per-tick table (see product.md section 5)."""
+    n = len(ticks)
+    out: dict[str, Any] = {"ticks": n}
+    if n == 0:
+        return out
+    status = ticks["status"]
+    out["no_valid_trajectory"] = int((status == "no_valid_trajectory").sum())
+    out["no_valid_share"] = out["no_valid_trajectory"] / n
+    out["goal_reached"] = int((status == "goal_reached").sum())
+    out["predicted_collisions"] = int(ticks["predicted_collision"].sum())
+    out["actual_collisions"] = int(ticks["actual_collision"].sum())
+    clear = ticks["clearance_m"].to_numpy(dtype=float)
+    finite = clear[np.isfinite(clear)]
+    out["min_clearance_m"] = _f(finite.min()) if finite.size else None
+    out["span_s"] = [_f(ticks["time_s"].iloc[0]), _f(ticks["time_s"].iloc[-1])]
+    commands: dict[str, Any] = {}
+    agree: dict[str, Any] = {}
+    for axis in AXES:
+        c = ticks[f"cmd_{axis}"].to_numpy(dtype=float)
+        commands[axis] = {
+            "mean": _f(c.mean()),
+            "std": _f(c.std()),
+            "min": _f(c.min()),
+            "max": _f(c.max()),
+            "mean_abs": _f(np.abs(c).mean()),
+        }
+        agree[axis] = agreement(c, ticks[f"rec_{axis}"].to_numpy(dtype=float))
+    out["command"] = commands
+    out["agreement"] = agree
+    plan_ms = ticks["plan_ms"].to_numpy(dtype=float)
+    out["plan_ms"] = {"mean": _f(plan_ms.mean()), "p99": _f(np.percentile(plan_ms, 99))}
+    cost_ms = ticks["costmap_ms"].to_numpy(dtype=float)
+    out["costmap_ms"] = {"mean": _f(cost_ms.mean()), "p99": _f(np.percentile(cost_ms, 99))}
+    return out
