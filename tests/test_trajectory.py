@@ -260,6 +260,19 @@ def test_goal_reached_and_approach() -> None:
     assert w == pytest.approx(0.4)  # from rest one period allows 0.16: min_in_place wins
 
 
+def test_rotate_to_goal_is_bounded_by_the_wrappers_max_rotational_vel() -> None:
+    cm = _costmap()
+    plan = _line(-0.5, 0.0, 0.05, 0.0)
+    plan[:, 2] = 3.0  # far from the goal yaw: only the bound limits the turn
+    # From rest, with a large acceleration limit one period allows any speed.
+    fast = dict(acc_lim_theta=100.0, max_vel_theta=2.0, min_vel_theta=-2.0)
+    turning = _planner(**fast).plan(_input(cm, plan))
+    assert turning.mode == "rotate_to_goal"
+    assert turning.command[2] == pytest.approx(1.0)  # max_rotational_vel's default
+    wider = _planner(**fast, max_rotational_vel=1.8).plan(_input(cm, plan))
+    assert wider.command[2] == pytest.approx(1.8)
+
+
 def test_latch_keeps_rotating_outside_tolerance() -> None:
     planner = _planner(latch_xy_goal_tolerance=True)
     cm = _costmap()

@@ -47,7 +47,8 @@ class TrajectoryParams:
     NO_EFFECT: ClassVar[Mapping[str, str]] = {
         "backup_vel": "the wrapper reads it, then the .cfg's escape_vel overwrites it at start-up;"
         " use escape_vel",
-        "acc_lim_th": "noetic reads acc_lim_theta only",
+        "acc_lim_th": "the sampling reads acc_lim_theta only (the wrapper's stop and"
+        " rotate-to-goal use acc_lim_th when acc_lim_theta is unset); use acc_lim_theta",
         "acc_limit_x": "the original only logs an error: use acc_lim_x",
         "acc_limit_y": "the original only logs an error: use acc_lim_y",
         "acc_limit_th": "the original only logs an error: use acc_lim_theta",

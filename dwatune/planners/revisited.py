@@ -54,6 +54,8 @@ def _trajectory_view(p: RevisitedParams) -> TrajectoryParams:
     # TrajectoryPlanner's own sampling (which needs at least 2) is never run here.
     values["vx_samples"] = max(2, p.vx_samples)
     values["vtheta_samples"] = max(2, p.vtheta_samples)
+    # The chapter's planner has one rotation limit: rotate-to-goal uses it too.
+    values["max_rotational_vel"] = max(abs(p.max_vel_theta), abs(p.min_vel_theta))
     return TrajectoryParams(**values)
 
 

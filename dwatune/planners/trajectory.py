@@ -205,10 +205,13 @@ class TrajectoryPlanner:
         diff = shortest_angular_distance(yaw, goal_th)
         mip = p.min_in_place_vel_theta
 
+        # The wrapper bounds rotate-to-goal by its own max_rotational_vel, not max_vel_theta.
+        top = p.max_rotational_vel
+
         def clamp(w: float) -> float:
             if w > 0.0:
-                return min(p.max_vel_theta, max(mip, w))
-            return max(p.min_vel_theta, min(-1.0 * mip, w))
+                return min(top, max(mip, w))
+            return max(-top, min(-1.0 * mip, w))
 
         w = clamp(diff)
         sign = -1.0 if w < 0.0 else 1.0
