@@ -222,3 +222,34 @@ def test_options_span(corridor):
     result = run_replay([corridor], PLUGIN, options=ReplayOptions(start_s=1.0, end_s=2.0))
     assert len(result.ticks) == 21
     assert result.ticks["time_s"].iloc[0] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(("how", "code"), [("interrupt", 130), ("error", 2)])
+def test_a_replay_stopped_part_way_keeps_the_finished_ticks(tmp_path, corridor, how, code):
+    out = tmp_path / "run"
+    result = run("replay", corridor, "--planner", "tests.plugins.failing:FailingPlanner",
+                 "--set", "FailingPlannerROS.fail_at=12", "--set", f"FailingPlannerROS.how={how}",
+                 "--out", out)  # fmt: skip
+    assert result.exit_code == code
+    assert "Traceback" not in result.output
+    assert "12 ticks" in result.stderr
+    ticks = pd.read_parquet(out / "ticks.parquet")
+    assert ticks["tick"].tolist() == list(range(12))
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ticks"] == 12
+    assert summary["stopped"] == (
+        "interrupted" if how == "interrupt" else "tick 12: the planner met bad data"
+    )
+
+
+def test_progress_callback_does_not_change_results(corridor):
+    from dwatune.replay import collect
+
+    seen = []
+    plain = collect(prepare_replay([corridor], "dwa", [PROFILES["dwa"]]))
+    shown = collect(prepare_replay([corridor], "dwa", [PROFILES["dwa"]]), progress=seen.append)
+    assert len(seen) == len(plain.ticks) == 61
+    timing = [c for c in plain.ticks.columns if c.endswith("_ms")]
+    pd.testing.assert_frame_equal(
+        plain.ticks.drop(columns=timing), shown.ticks.drop(columns=timing)
+    )
