@@ -52,3 +52,26 @@ def test_turtlebot_bag_with_plans_no_scans_and_two_clocks():
     assert info.clock["other_time_base"] == ["/location", "/velocity"]
     # Gazebo did not run at real time: the plan's stamp - receive drifts by several seconds
     assert info.clock["drift_s"] < -5.0
+
+
+@pytest.mark.parametrize("planner", ["trajectory", "dwa", "eband", "revisited-dwa"])
+@pytest.mark.parametrize("name", ["neato_obstacle_avoider_ros2", "neato_state_machine_ros2"])
+def test_neato_bags_replay_through_every_planner(tmp_path, name, planner):
+    from typer.testing import CliRunner
+
+    from dwatune.cli.app import app
+    from dwatune.replay import read_run
+
+    out = tmp_path / "run"
+    # The first 10 s, and the MCAP only for one planner: all of it is slow to write.
+    args = ["replay", str(shared(name)), "--planner", planner, "--plan", "odom-future",
+            "--out", str(out), "--quiet", "--to", "10"]  # fmt: skip
+    if planner == "dwa":
+        args.append("--mcap")
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    run = read_run(out)
+    assert len(run.ticks) == run.summary["ticks"]
+    assert 190 <= len(run.ticks) <= 201  # 10 s at 20 Hz, from where all inputs exist
+    assert run.ticks["rec_vx"].notna().any()  # the recorded /cmd_vel lines up
+    assert (out / "replay.mcap").exists() == (planner == "dwa")
