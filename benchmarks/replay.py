@@ -2,11 +2,12 @@
 
 Generates the synthetic robot of ``read.py`` (an ellipse in a walled room: /odom 50 Hz, /scan
 15 Hz x 1080 beams, /tf 50 Hz, /plan 1 Hz x 200 poses, /cmd_vel 20 Hz) for 10 and 40 minutes,
-and replays each through ``dwa`` with the Ridgeback profile (default sample counts, 3 x 10 x 20)
-at 20 Hz, each in its own process (one core: numba and BLAS limited to one thread) so that peak
-RSS is that replay's alone. Prints ticks/s, multiples of real time, the share of the wall time
-spent opening and decoding the recording and resampling it, updating the costmap, and planning,
-and the peak RSS. The aim: at least 500 ticks/s (25x real time) and flat memory. Run::
+and replays each through ``dwa`` with its default parameters (3 x 10 x 20 samples, the default
+round footprint of radius 0.46 m; ``--profile`` to use a profile file instead) at 20 Hz, each
+in its own process (one core: numba and BLAS limited to one thread) so that peak RSS is that
+replay's alone. Prints ticks/s, multiples of real time, the share of the wall time spent
+opening and decoding the recording and resampling it, updating the costmap, and planning, and
+the peak RSS. The aim: at least 500 ticks/s (25x real time) and flat memory. Run::
 
     /work/venv/bin/python benchmarks/replay.py [--minutes 10 40] [--planner dwa] [--keep DIR]
 """
@@ -27,15 +28,14 @@ from rich.console import Console
 from rich.table import Table
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
 
 
-def child(path: Path, planner: str, profile: Path) -> dict[str, float]:
+def child(path: Path, planner: str, profile: Path | None) -> dict[str, float]:
     """Replay ``path`` in this process; return the timings and peak RSS."""
     from dwatune.replay import prepare_replay
 
     start = time.perf_counter()
-    replay = prepare_replay([path], planner, [profile])
+    replay = prepare_replay([path], planner, [] if profile is None else [profile])
     opened = time.perf_counter()
     ticks = costmap_ms = plan_ms = 0.0
     for tick in replay.ticks():
@@ -74,7 +74,7 @@ def main() -> None:
     parser.add_argument("--keep", type=Path, default=None, help="Folder to keep recordings in.")
     parser.add_argument("--child", type=Path, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    profile = args.profile or ROOT / "profiles" / f"ridgeback_{args.planner}.yaml"
+    profile = args.profile
     if args.child is not None:
         print(json.dumps(child(args.child, args.planner, profile)))
         return
@@ -83,14 +83,17 @@ def main() -> None:
     folder.mkdir(parents=True, exist_ok=True)
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
            "OPENBLAS_NUM_THREADS": "1"}  # fmt: skip
-    table = Table(title=f"replay through {args.planner} ({profile.name}) at 20 Hz")
+    setting = "defaults" if profile is None else profile.name
+    table = Table(title=f"replay through {args.planner} ({setting}) at 20 Hz")
     for col in ("recording", "ticks", "ticks/s", "x real time", "open+decode", "ticks+rows",
                 "costmap", "planning", "peak RSS MB"):  # fmt: skip
         table.add_column(col, justify="right")
     for minutes in args.minutes:
         path = generate(folder, minutes, con)
         # A first run in its own process compiles (or loads) the numba cache; not measured.
-        cmd = [sys.executable, __file__, "--planner", args.planner, "--profile", str(profile)]
+        cmd = [sys.executable, __file__, "--planner", args.planner]
+        if profile is not None:
+            cmd += ["--profile", str(profile)]
         subprocess.run([*cmd, "--child", str(generate(folder, 0.2, con))], env=env, check=True,
                        capture_output=True)  # fmt: skip
         out = subprocess.run([*cmd, "--child", str(path)], env=env, check=True,

@@ -118,10 +118,12 @@ def test_planners_lists_names_targets_namespaces():
     result = run("planners")
     assert result.exit_code == 0, result.output
     for text in (
-        "trajectory", "dwatune.planners.trajectory:TrajectoryPlanner", "TrajectoryPlannerROS",
+        "trajectory", "TrajectoryPlannerROS",
         "dwa", "DWAPlannerROS", "eband", "EBandPlannerROS", "revisited-dwa",
         "RevisitedDWAPlannerROS", "base_local_planner's TrajectoryPlanner",
     ):  # fmt: skip
         assert text in result.stdout
     data = json.loads(run("planners", "--json").stdout)
     assert {row["name"] for row in data} >= {"trajectory", "dwa", "eband", "revisited-dwa"}
+    targets = {row["name"]: row["target"] for row in data}
+    assert targets["trajectory"] == "dwatune.planners.trajectory:TrajectoryPlanner"

@@ -25,12 +25,12 @@ def command(
         return
     table = Table(show_edge=False, pad_edge=False)
     table.add_column("planner", no_wrap=True)
-    table.add_column("target", overflow="fold")
     table.add_column("namespace", no_wrap=True)
-    table.add_column("description")
+    table.add_column("what it is", ratio=1)
     for row in rows:
-        table.add_row(*(escape(row[k]) for k in ("name", "target", "namespace", "about")))
+        table.add_row(*(escape(row[k]) for k in ("name", "namespace", "about")))
     stdout.print(table)
     stdout.print(
-        "A plugin registers in the entry-point group dwatune.planners, or use module:Class."
+        "--json shows each one's module:Class. A plugin registers in the entry-point group "
+        "dwatune.planners, or is named as package.module:Class."
     )

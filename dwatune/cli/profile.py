@@ -81,8 +81,8 @@ def _table(title: str, entries: list[ResolvedParam]) -> Table:
     table.add_column("parameter", min_width=width, no_wrap=True)
     table.add_column("value", justify="right", max_width=28, overflow="fold")
     table.add_column("unit", no_wrap=True)
-    table.add_column("source", overflow="fold")
-    table.add_column("note", overflow="fold")
+    table.add_column("source", no_wrap=True)
+    table.add_column("note", overflow="fold", ratio=1)
     for e in entries:
         note = f"[yellow]{escape(e.note)}[/yellow]" if e.note else ""
         name = e.name.split(".", 1)[-1]

@@ -43,7 +43,9 @@ def _read_state(path: Path | None) -> dict[str, Any] | None:
 
 def command(
     ctx: typer.Context,
-    tick_file: Annotated[Path, typer.Argument(help="The tick's inputs (YAML, planners.md §10).")],
+    tick_file: Annotated[
+        Path, typer.Argument(help="The tick's inputs: a YAML file (see the README).")
+    ],
     planner: PlannerOpt,
     profile: ProfileOpt = None,
     set_: SetOpt = None,

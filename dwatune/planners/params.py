@@ -31,7 +31,7 @@ _RENAMED = "deprecated in the original, which only warns that it will not load: 
 
 @dataclass(frozen=True, slots=True)
 class TrajectoryParams:
-    """``TrajectoryPlannerROS``: base_local_planner's TrajectoryPlanner (planners.md section 2)."""
+    """``TrajectoryPlannerROS``: base_local_planner's TrajectoryPlanner (Trajectory Rollout/DWA)."""
 
     NAMESPACE: ClassVar[str] = "TrajectoryPlannerROS"
     IGNORED: ClassVar[frozenset[str]] = frozenset(
@@ -127,7 +127,7 @@ class TrajectoryParams:
 
 @dataclass(frozen=True, slots=True)
 class DWAParams:
-    """``DWAPlannerROS``: dwa_local_planner's DWAPlanner (planners.md sections 3 and 4)."""
+    """``DWAPlannerROS``: dwa_local_planner's DWAPlanner with base_local_planner's critics."""
 
     NAMESPACE: ClassVar[str] = "DWAPlannerROS"
     IGNORED: ClassVar[frozenset[str]] = frozenset(
@@ -202,7 +202,7 @@ class DWAParams:
 
 @dataclass(frozen=True, slots=True)
 class EBandParams:
-    """``EBandPlannerROS``: eband_local_planner (planners.md section 5)."""
+    """``EBandPlannerROS``: eband_local_planner's elastic band and its controllers."""
 
     NAMESPACE: ClassVar[str] = "EBandPlannerROS"
     IGNORED: ClassVar[frozenset[str]] = frozenset({"marker_lifetime"})
@@ -253,7 +253,7 @@ class EBandParams:
 
 @dataclass(frozen=True, slots=True)
 class RevisitedParams:
-    """``RevisitedDWAPlannerROS``: the design chapter's Revisited DWA (planners.md section 6).
+    """``RevisitedDWAPlannerROS``: the design chapter's holonomic Revisited DWA (Algorithm 5.4).
 
     Every TrajectoryPlanner parameter, plus the lateral axis and the admissible-set shape;
     ``min_vel_x`` may be negative (the backward limit MIN_Vx). It has no ``.cfg``: ranges and
