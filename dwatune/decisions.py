@@ -16,7 +16,8 @@ def _num(value: float) -> float | None:
 
 def status_counts(samples: SampleSet) -> dict[str, int]:
     """Return how many samples ended in each status, by lower-case status name (all listed)."""
-    return {s.name.lower(): samples.count(s) for s in SampleStatus}
+    counts = np.bincount(samples.status.astype(np.intp), minlength=len(SampleStatus))
+    return {s.name.lower(): int(counts[s.value]) for s in SampleStatus}
 
 
 def chosen_terms(samples: SampleSet) -> dict[str, dict[str, float | None]]:

@@ -8,6 +8,7 @@ crosses a lethal cell: a predicted collision.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -22,15 +23,23 @@ F64 = NDArray[np.float64]
 
 def outline_points(footprint: Footprint, spacing: float) -> F64:
     """Points (M, 2) along the closed outline of ``footprint``, at most ``spacing`` apart."""
-    v = footprint.vertices
-    if v.shape[0] < 3:
-        return v.copy()
-    parts = []
-    for a, b in zip(v, np.roll(v, -1, axis=0), strict=True):
-        n = max(1, math.ceil(float(np.hypot(*(b - a))) / spacing))
-        s = np.arange(n) / n
-        parts.append(a + s[:, None] * (b - a))
-    return np.concatenate(parts)
+    return _outline(footprint.vertices.tobytes(), footprint.vertices.shape[0], spacing)
+
+
+@functools.lru_cache(maxsize=16)
+def _outline(vertices: bytes, n: int, spacing: float) -> F64:
+    """:func:`outline_points` of a footprint given as bytes, computed once per footprint."""
+    v = np.frombuffer(vertices, dtype=np.float64).reshape(n, 2)
+    if n < 3:
+        out = v.copy()
+    else:
+        parts = []
+        for a, b in zip(v, np.roll(v, -1, axis=0), strict=True):
+            k = max(1, math.ceil(float(np.hypot(*(b - a))) / spacing))
+            parts.append(a + (np.arange(k) / k)[:, None] * (b - a))
+        out = np.concatenate(parts)
+    out.setflags(write=False)  # shared by every caller through the cache
+    return out
 
 
 class ObstacleDistance:
