@@ -87,12 +87,12 @@ def test_obstacle_footprint_grows_with_speed() -> None:
     assert _obstacle(cm, fast).tolist() == [-6.0]
 
 
-def test_obstacle_memo_matches_the_footprint_cost_on_repeated_placements() -> None:
+def test_obstacle_matches_the_footprint_cost_on_nearby_placements() -> None:
     rng = np.random.default_rng(3)
     cm = _map()
     cm.data[:] = rng.integers(0, 250, cm.data.shape)
     cm.data[rng.integers(0, 40, 30), rng.integers(0, 40, 30)] = 254
-    # 30 short trajectories over nearby placements: many share their vertex cells
+    # 30 short trajectories over nearby placements, on a map costly everywhere
     trajs = [
         [
             (0.4 + 0.01 * k + 0.004 * j, 0.9 + 0.003 * (j % 5), 0.01 * ((j + k) % 7))

@@ -1,6 +1,6 @@
 """The DWA kernels against the plain-Python reference (tests/reference/dwa.py).
 
-Random small costmaps, states and parameters: the planner (array scoring, memoised footprint
+Random small costmaps, states and parameters: the planner (array scoring, shortcut footprint
 checks) must give the reference's sequential decision, every sample's status and complete
 cost, and the same rollouts. Small inputs, so that NUMBA_DISABLE_JIT=1 stays fast.
 """
@@ -160,7 +160,7 @@ def test_rollouts_match_the_reference_bit_for_bit(case) -> None:
 
 @settings(max_examples=30, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.booleans())
-def test_memoised_obstacle_costs_match_the_reference(seed, sum_scores) -> None:
+def test_obstacle_costs_match_the_reference(seed, sum_scores) -> None:
     rng = np.random.default_rng(seed)
     data = rng.integers(0, 253, (SIZE, SIZE)).astype(np.uint8)
     data[rng.integers(0, SIZE, 25), rng.integers(0, SIZE, 25)] = rng.choice([254, 255], 25)

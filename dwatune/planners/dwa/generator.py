@@ -139,20 +139,40 @@ def _ramp_kernel(target: float, current: float, acc: float, dt: float) -> float:
 
 
 @kernel
+def _heading_slot_kernel(keys: I64, key: int) -> int:
+    """The slot of ``key`` in the open-addressing table ``keys`` (-1 = free), or a free one."""
+    mask = keys.shape[0] - 1
+    h = (key ^ (key >> 29)) & 0xFFFFFFFF
+    slot = ((h * 40503) >> 8) & mask  # below 2^48: no overflow
+    while keys[slot] >= 0 and keys[slot] != key:
+        slot = (slot + 1) & mask
+    return int(slot)
+
+
+@kernel
 def _rollout_kernel(
     pos: F32,
     vel: F32,
     samples: F32,
+    w_bits: NDArray[np.uint32],
     steps: I64,
     sim_time: float,
     acc: F32,
     ramp: bool,
     poses: F64,
     trig: F64,
+    lateral: F64,
     offsets: I64,
     commands: F32,
 ) -> None:
+    # The headings (and their sines and cosines) depend only on the sample's w and its step
+    # count: samples sharing both copy them from the first one instead of recomputing them.
     half_pi = 0.5 * math.pi
+    cap = 16
+    while cap < 2 * samples.shape[0]:
+        cap *= 2
+    keys = np.full(cap, -1, dtype=np.int64)
+    sources = np.empty(cap, dtype=np.int64)
     for i in range(samples.shape[0]):
         n = steps[i]
         start = offsets[i]
@@ -173,32 +193,44 @@ def _rollout_kernel(
         else:
             vx, vy, vw = sx, sy, sw
         commands[i, 0], commands[i, 1], commands[i, 2] = vx, vy, vw
+        slot = _heading_slot_kernel(keys, (n << 32) | np.int64(w_bits[i]))
+        src = sources[slot] if keys[slot] >= 0 else -1
+        if src < 0:
+            keys[slot] = (n << 32) | np.int64(w_bits[i])
+            sources[slot] = start
         x, y, th = np.float64(pos[0]), np.float64(pos[1]), np.float64(pos[2])
         for k in range(n):
-            c, s = math.cos(th), math.sin(th)
+            if src < 0:
+                c, s = math.cos(th), math.sin(th)
+                # the lateral term uses cos/sin(pi/2 + th) as the original, not -sin/cos(th)
+                lc, ls = math.cos(half_pi + th), math.sin(half_pi + th)
+                lateral[start + k, 0] = lc
+                lateral[start + k, 1] = ls
+                trig[start + k, 0] = c
+                trig[start + k, 1] = s
+                poses[start + k, 2] = th
+            else:
+                c, s = trig[src + k, 0], trig[src + k, 1]
+                lc, ls = lateral[src + k, 0], lateral[src + k, 1]
+                trig[start + k, 0] = c
+                trig[start + k, 1] = s
+                poses[start + k, 2] = poses[src + k, 2]
             poses[start + k, 0] = x
             poses[start + k, 1] = y
-            poses[start + k, 2] = th
-            trig[start + k, 0] = c
-            trig[start + k, 1] = s
             if ramp:
                 vx = _ramp_kernel(sx, vx, ax, dt)
                 vy = _ramp_kernel(sy, vy, ay, dt)
                 vw = _ramp_kernel(sw, vw, aw, dt)
-            # the lateral term uses cos/sin(pi/2 + th) as the original, not -sin/cos(th);
-            # with vy = 0 it only adds a signed zero, so it is skipped
+            # with vy = 0 the lateral term only adds a signed zero, so it is skipped
             if vy != 0.0:
-                nx = x + (vx * c + vy * math.cos(half_pi + th)) * dt
-                ny = y + (vx * s + vy * math.sin(half_pi + th)) * dt
+                nx = x + (vx * c + vy * lc) * dt
+                ny = y + (vx * s + vy * ls) * dt
             else:
                 nx = x + (vx * c) * dt
                 ny = y + (vx * s) * dt
-            nth = th + vw * dt
-            x, y, th = (
-                np.float64(np.float32(nx)),
-                np.float64(np.float32(ny)),
-                np.float64(np.float32(nth)),
-            )
+            x, y = np.float64(np.float32(nx)), np.float64(np.float32(ny))
+            if src < 0:
+                th = np.float64(np.float32(th + vw * dt))
 
 
 @dataclass(frozen=True, slots=True)
@@ -236,17 +268,21 @@ def rollouts(
     np.cumsum(n, out=offsets[1:])
     poses = np.empty((int(offsets[-1]), 3), dtype=np.float64)
     trig = np.empty((int(offsets[-1]), 2), dtype=np.float64)
+    lateral = np.empty((int(offsets[-1]), 2), dtype=np.float64)  # only shared rows written
     commands = np.empty((len(samples), 3), dtype=np.float32)
+    s32 = np.ascontiguousarray(samples, dtype=np.float32)
     _rollout_kernel(
         pos.astype(np.float32),
         vel.astype(np.float32),
-        np.ascontiguousarray(samples, dtype=np.float32),
+        s32,
+        np.ascontiguousarray(s32[:, 2]).view(np.uint32),
         n,
         float(params.sim_time),
         acc_limits(params),
         not params.use_dwa,
         poses,
         trig,
+        lateral,
         offsets,
         commands,
     )

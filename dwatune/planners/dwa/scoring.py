@@ -21,10 +21,10 @@ from dwatune.footprint import Footprint
 from dwatune.planners.dwa.critics import (
     CRITICS,
     OscillationCritic,
-    map_grid_costs,
     obstacle_costs,
     twirling_costs,
 )
+from dwatune.planners.dwa.critics.map_grid import dwa_map_grid_costs
 from dwatune.planners.dwa.generator import Rollouts
 from dwatune.planners.params import DWAParams
 from dwatune.types import F64, Costmap, SampleStatus
@@ -46,6 +46,9 @@ _STATUS_OF_CODE = np.array(
     dtype=np.int8,
 )
 """The status of each rejecting code, indexed by -code."""
+
+_MAP_GRID_COLUMN = {"goal_front": 0, "alignment": 1, "path": 2, "goal": 3}
+"""Each map-grid critic's column in :func:`dwa_map_grid_costs`."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -122,6 +125,7 @@ def score_samples(
     terms = np.full((n, len(CRITICS)), np.nan)
     total = np.where(alive, 0.0, np.nan)
     fpd = params.forward_point_distance
+    map_grid: F64 | None = None
     for c, name in enumerate(CRITICS):
         scale = getattr(scales, name)
         if scale == 0.0 or not alive.any():
@@ -142,11 +146,12 @@ def score_samples(
         elif name == "twirling":
             raw = twirling_costs(rollouts.commands)
         else:
-            shift = fpd if name in ("goal_front", "alignment") else 0.0
-            stop = name in ("path", "goal")
-            raw = map_grid_costs(
-                costmap, getattr(grids, name), rollouts, alive, xshift=shift, stop_on_failure=stop
-            )
+            if map_grid is None:
+                # the four map-grid critics in one walk, over the samples alive at the first
+                # of them (a superset of those alive at the others)
+                every = (grids.goal_front, grids.alignment, grids.path, grids.goal)
+                map_grid = dwa_map_grid_costs(costmap, every, rollouts, alive, fpd)
+            raw = map_grid[:, _MAP_GRID_COLUMN[name]]
         raw = np.where(alive, raw, np.nan)
         terms[:, c] = raw
         rejected = raw < 0.0

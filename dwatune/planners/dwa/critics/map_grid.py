@@ -120,3 +120,116 @@ def map_grid_costs(
         out,
     )
     return out
+
+
+@kernel
+def _dwa_map_grids_kernel(
+    front: F64,
+    alignment: F64,
+    path: F64,
+    goal: F64,
+    resolution: float,
+    origin_x: float,
+    origin_y: float,
+    poses: F64,
+    trig: F64,
+    offsets: I64,
+    alive: NDArray[np.bool_],
+    xshift: float,
+    out: F64,
+) -> None:
+    # _map_grid_kernel's four DWAPlanner critics in one walk: each pose's shifted and unshifted
+    # cells are computed once, the no-stop grids read at the last pose only
+    size_y, size_x = path.shape
+    obstacle = float(size_x * size_y)
+    unreachable = obstacle + 1.0
+    for i in range(alive.shape[0]):
+        if not alive[i]:
+            continue
+        first, last = offsets[i], offsets[i + 1]
+        shifted_ok = True
+        fx = fy = -1
+        for p in range(first, last):
+            px, py = poses[p, 0], poses[p, 1]
+            if xshift != 0.0:
+                px = px + xshift * trig[p, 0]
+                py = py + xshift * trig[p, 1]
+            fx, fy = _world_to_cell_kernel(px, py, origin_x, origin_y, resolution, size_x, size_y)
+            if fx < 0:
+                shifted_ok = False
+                break
+        if not shifted_ok:
+            out[i, 0] = out[i, 1] = OFF_MAP
+        elif last > first:
+            out[i, 0] = front[fy, fx]
+            out[i, 1] = alignment[fy, fx]
+        else:
+            out[i, 0] = out[i, 1] = 0.0
+        path_cost = goal_cost = 0.0
+        path_done = goal_done = False
+        for p in range(first, last):
+            mx, my = _world_to_cell_kernel(
+                poses[p, 0], poses[p, 1], origin_x, origin_y, resolution, size_x, size_y
+            )
+            if mx < 0:
+                path_cost = path_cost if path_done else OFF_MAP
+                goal_cost = goal_cost if goal_done else OFF_MAP
+                break
+            if not path_done:
+                value = path[my, mx]
+                if value == obstacle:
+                    value = OBSTACLE
+                    path_done = True
+                elif value == unreachable:
+                    value = UNREACHABLE
+                    path_done = True
+                path_cost = value
+            if not goal_done:
+                value = goal[my, mx]
+                if value == obstacle:
+                    value = OBSTACLE
+                    goal_done = True
+                elif value == unreachable:
+                    value = UNREACHABLE
+                    goal_done = True
+                goal_cost = value
+            if path_done and goal_done:
+                break
+        out[i, 2] = path_cost
+        out[i, 3] = goal_cost
+
+
+def dwa_map_grid_costs(
+    costmap: Costmap,
+    grids: tuple[F64, F64, F64, F64],
+    rollouts: Rollouts,
+    alive: NDArray[np.bool_],
+    forward_point_distance: float,
+) -> F64:
+    """Return (N, 4) the goal_front, alignment, path and goal critics' costs; NaN where not alive.
+
+    Column c is :func:`map_grid_costs` of ``grids[c]`` with Last: the first two shifted by
+    ``forward_point_distance`` without stop_on_failure, the last two unshifted with it.
+    """
+    for grid in grids:
+        if grid.shape != costmap.data.shape:
+            msg = f"grid shape {grid.shape} differs from the costmap's {costmap.data.shape}"
+            raise ValueError(msg)
+    out = np.full((alive.shape[0], 4), np.nan)
+    g = [np.ascontiguousarray(grid, dtype=np.float64) for grid in grids]
+    _dwa_map_grids_kernel(
+        g[0],
+        g[1],
+        g[2],
+        g[3],
+        float(costmap.resolution),
+        float(costmap.origin_x),
+        float(costmap.origin_y),
+        rollouts.poses,
+        rollouts.trig,
+        rollouts.offsets,
+        np.ascontiguousarray(alive),
+        float(forward_point_distance),
+        out,
+    )
+    return out

@@ -6,8 +6,11 @@ footprint cost: a negative result rejects with -6, the centre off the map with -
 pose costs max(outline maximum, centre cell). The trajectory costs the maximum over its poses
 (their sum with ``sum_scores``). A trajectory without poses costs 0.
 
-The outline cost depends only on the cells of the placed vertices (Bresenham runs between
-cells), so it is memoised on them: neighbouring samples' trajectories share most placements.
+The cost only needs an outline's maximum where it could exceed the centre cell and the
+trajectory's cost so far, and its failures: the block-maxima shortcut of :mod:`._outline` skips
+the outlines (or their edges) that can change neither. Without sum_scores the poses are taken
+from the last to the first (the maximum of whole numbers does not depend on the order, and a
+rollout's end is usually its costliest pose, which raises the floor early).
 """
 
 from __future__ import annotations
@@ -19,6 +22,15 @@ from numpy.typing import NDArray
 
 from dwatune._jit import kernel
 from dwatune.footprint import Footprint
+from dwatune.planners._tp_footprint import _block_max_kernel
+from dwatune.planners.dwa.critics._outline import (
+    MAX_CELLS,
+    _box_max_kernel,
+    _edges_above_kernel,
+    _neighbourhood_max_kernel,
+    _sparse_table_kernel,
+    _square_cells_kernel,
+)
 from dwatune.planners.dwa.generator import F32, I64, Rollouts
 from dwatune.planners.footprint_cost import _footprint_cost_kernel, _world_to_cell_kernel
 from dwatune.types import F64, Costmap
@@ -26,8 +38,11 @@ from dwatune.types import F64, Costmap
 FOOTPRINT_COLLISION = -6.0
 CENTRE_OFF_MAP = -7.0
 
-_PACK = 1 << 24
-"""A vertex cell packs as ``mx * _PACK + my``; maps up to 2^24 cells a side are memoised."""
+BLOCK_SHIFT = 2
+"""Blocks of 4 x 4 cells for the footprint check's shortcut (:mod:`._outline`)."""
+
+SPARSE_LEVELS = 3
+"""Boxes of up to 16 x 16 blocks (64 cells a side) are bounded in four reads, larger in more."""
 
 
 @kernel
@@ -41,58 +56,6 @@ def _scaling_kernel(
         ratio = (vmag - scaling_speed) / span if span != 0.0 else math.inf
         return max_factor * ratio + 1.0
     return 1.0
-
-
-@kernel
-def _vertex_key_kernel(
-    fx: F64,
-    fy: F64,
-    x: float,
-    y: float,
-    cos_th: float,
-    sin_th: float,
-    origin_x: float,
-    origin_y: float,
-    resolution: float,
-    size_x: int,
-    size_y: int,
-    key: I64,
-) -> int:
-    """Fill ``key`` with each placed vertex's packed cell and return their hash (-1 off the map).
-
-    The placement repeats the footprint cost's own expressions, so the cells are the ones it
-    rasterises between. The hash is a multiply-xorshift mix kept below 2^32 (no overflow).
-    """
-    h = 0
-    for k in range(fx.shape[0]):
-        ax = x + (fx[k] * cos_th - fy[k] * sin_th)
-        ay = y + (fx[k] * sin_th + fy[k] * cos_th)
-        mx, my = _world_to_cell_kernel(ax, ay, origin_x, origin_y, resolution, size_x, size_y)
-        if mx < 0:
-            return -1
-        key[k] = mx * _PACK + my
-        h = ((h ^ mx) * 0x2545F491) & 0xFFFFFFFF
-        h ^= h >> 15
-        h = ((h ^ my) * 0x2545F491) & 0xFFFFFFFF
-        h ^= h >> 15
-    return h
-
-
-@kernel
-def _lookup_kernel(table: I64, keys: I64, key: I64, slot: int, mask: int) -> tuple[int, int]:
-    """Probe from ``slot``: return (entry, slot) holding ``key``, or (-1, the free slot)."""
-    nv = key.shape[0]
-    while table[slot] >= 0:
-        e = table[slot]
-        same = True
-        for k in range(nv):
-            if keys[e, k] != key[k]:
-                same = False
-                break
-        if same:
-            return e, slot
-        slot = (slot + 1) & mask
-    return -1, slot
 
 
 @kernel
@@ -112,24 +75,29 @@ def _obstacle_kernel(
     max_vel_trans: float,
     max_factor: float,
     sum_scores: bool,
+    shift: int,
+    sparse_levels: int,
+    max_cells: float,
     out: F64,
 ) -> None:
     size_y, size_x = data.shape
+    n = alive.shape[0]
     nv = vx.shape[0]
+    outline = nv >= 3
+    blocks = outline and shift >= 0
+    extent = max(
+        max(abs(origin_x), abs(origin_x + size_x * resolution)),
+        max(abs(origin_y), abs(origin_y + size_y * resolution)),
+    )
+    centre_test = blocks and extent / resolution < max_cells
     fx = np.empty_like(vx)
     fy = np.empty_like(vy)
-    npose = max(offsets[offsets.shape[0] - 1], 1)
-    cap = 1024
-    while cap < 2 * npose:
-        cap *= 2
-    mask = cap - 1
-    table = np.full(cap, -1, dtype=np.int64)
-    keys = np.empty((npose, nv), dtype=np.int64)
-    values = np.empty(npose, dtype=np.float64)
-    used = 0
-    key = np.empty(nv, dtype=np.int64)
-    cacheable = nv >= 3 and size_y < _PACK
-    for i in range(alive.shape[0]):
+    cells = np.empty((nv, 2), dtype=np.int64)
+    scale = np.ones(n)
+    half = np.full(n, -1, dtype=np.int64)
+    r_lo = 1 << 62
+    r_hi = -1
+    for i in range(n):
         if not alive[i]:
             continue
         s = _scaling_kernel(
@@ -139,50 +107,96 @@ def _obstacle_kernel(
             max_vel_trans,
             max_factor,
         )
+        scale[i] = s
+        if centre_test:
+            for k in range(nv):
+                fx[k] = s * vx[k]
+                fy[k] = s * vy[k]
+            h = _square_cells_kernel(fx, fy, resolution, max_cells)
+            if h >= 0 and h < size_x and h < size_y:
+                half[i] = h
+                r = (h + (1 << shift) - 1) >> shift
+                r_lo = min(r_lo, r)
+                r_hi = max(r_hi, r)
+    block_max = _block_max_kernel(data, shift) if blocks else np.zeros((1, 1), dtype=np.uint8)
+    nby, nbx = block_max.shape
+    sparse = _sparse_table_kernel(block_max, sparse_levels if blocks else 0)
+    # one table of block neighbourhood maxima per square size, built when first needed
+    tables = np.zeros((max(r_hi - r_lo + 1, 0), nby, nbx), dtype=np.uint8)
+    built = np.zeros(tables.shape[0], dtype=np.bool_)
+    for i in range(n):
+        if not alive[i]:
+            continue
+        s = scale[i]
         for k in range(nv):
             fx[k] = s * vx[k]
             fy[k] = s * vy[k]
+        h = half[i]
+        t = 0
+        if h >= 0:
+            t = ((h + (1 << shift) - 1) >> shift) - r_lo
+            if not built[t]:
+                tables[t] = _neighbourhood_max_kernel(block_max, t + r_lo)
+                built[t] = True
+        square = tables[t] if h >= 0 else block_max
+        sh = max(shift, 0)
         cost = 0.0
-        for p in range(offsets[i], offsets[i + 1]):
+        first, last = offsets[i], offsets[i + 1]
+        for q in range(last - first):
+            # the maximum does not depend on the order: the end of a rollout, usually its
+            # costliest pose, comes first and raises the floor for the others
+            p = first + q if sum_scores else last - 1 - q
             x, y = poses[p, 0], poses[p, 1]
             mx, my = _world_to_cell_kernel(x, y, origin_x, origin_y, resolution, size_x, size_y)
-            h = -1
-            if cacheable and mx >= 0:
-                h = _vertex_key_kernel(
-                    fx,
-                    fy,
-                    x,
-                    y,
-                    trig[p, 0],
-                    trig[p, 1],
-                    origin_x,
-                    origin_y,
-                    resolution,
-                    size_x,
-                    size_y,
-                    key,
-                )
-            entry = -1
-            slot = 0
-            if h >= 0:
-                entry, slot = _lookup_kernel(table, keys, key, h & mask, mask)
-            if entry >= 0:
-                f = values[entry]
-            else:
-                th = poses[p, 2]
-                f = _footprint_cost_kernel(data, resolution, origin_x, origin_y, fx, fy, x, y, th)
-                if h >= 0:
-                    table[slot] = used
-                    keys[used] = key
-                    values[used] = f
-                    used += 1
-            if f < 0.0:
-                cost = -6.0
-                break
             if mx < 0:
-                cost = -7.0
+                cost = FOOTPRINT_COLLISION  # the footprint check fails first (-3)
                 break
-            occ = max(max(0.0, f), np.float64(data[my, mx]))
+            centre = np.float64(data[my, mx])
+            floor = centre if sum_scores else max(cost, centre)
+            if not outline:
+                f = _footprint_cost_kernel(
+                    data, resolution, origin_x, origin_y, fx, fy, x, y, poses[p, 2]
+                )
+            elif (
+                h >= 0
+                and h <= mx < size_x - h
+                and h <= my < size_y - h
+                and square[my >> sh, mx >> sh] <= floor
+                and floor < 254.0
+            ):
+                f = floor  # the centre test
+            else:
+                # inline, not a call: this is the common path near obstacles
+                c, sn = trig[p, 0], trig[p, 1]
+                lo_x, lo_y, hi_x, hi_y = size_x, size_y, -1, -1
+                f = 0.0
+                for k in range(nv):
+                    cx, cy = _world_to_cell_kernel(
+                        x + (fx[k] * c - fy[k] * sn),
+                        y + (fx[k] * sn + fy[k] * c),
+                        origin_x, origin_y, resolution, size_x, size_y,
+                    )  # fmt: skip
+                    if cx < 0:
+                        f = -1.0
+                        break
+                    cells[k, 0] = cx
+                    cells[k, 1] = cy
+                    lo_x, hi_x = min(lo_x, cx), max(hi_x, cx)
+                    lo_y, hi_y = min(lo_y, cy), max(hi_y, cy)
+                if f == 0.0:
+                    bound = 255
+                    if blocks:
+                        bound = _box_max_kernel(
+                            sparse, lo_x >> sh, lo_y >> sh, hi_x >> sh, hi_y >> sh
+                        )
+                    if bound < 254 and bound <= floor:
+                        f = floor  # the box test
+                    else:
+                        f = _edges_above_kernel(data, sparse, shift if blocks else -1, cells, floor)
+            if f < 0.0:
+                cost = FOOTPRINT_COLLISION
+                break
+            occ = max(f, centre)
             cost = cost + occ if sum_scores else max(cost, occ)
         out[i] = cost
 
@@ -196,8 +210,12 @@ def obstacle_costs(
     max_vel_trans: float,
     max_scaling_factor: float,
     sum_scores: bool,
+    block_shift: int = BLOCK_SHIFT,
 ) -> F64:
-    """Return each alive trajectory's obstacle cost (or -6 / -7); NaN where not alive."""
+    """Return each alive trajectory's obstacle cost (or -6 / -7); NaN where not alive.
+
+    ``block_shift`` < 0 turns the shortcut off: every pose's outline is rasterised.
+    """
     out = np.full(alive.shape[0], np.nan)
     v = footprint.vertices
     _obstacle_kernel(
@@ -216,6 +234,9 @@ def obstacle_costs(
         float(max_vel_trans),
         float(max_scaling_factor),
         bool(sum_scores),
+        int(block_shift),
+        SPARSE_LEVELS,
+        MAX_CELLS,
         out,
     )
     return out
