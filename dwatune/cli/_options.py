@@ -23,7 +23,7 @@ Recordings = Annotated[
 Distro = Annotated[
     str | None,
     typer.Option(
-        help="Typestore for types the recording does not define [humble; noetic for ROS 1]."
+        help="Typestore for types the recording lacks (default: humble; noetic for ROS 1)."
     ),
 ]
 ClockOpt = Annotated[

@@ -6,6 +6,7 @@ from typing import Annotated
 
 import typer
 
+import dwatune.cli.plot_window as plot_window
 from dwatune import __version__
 from dwatune.cli import info, make_sample, planners, plot_replay, profile, replay, tick, ticks
 from dwatune.cli._common import configure_logging
@@ -25,6 +26,7 @@ app.command("make-sample")(make_sample.command)
 app.command("planners")(planners.command)
 app.add_typer(profile.app, name="profile")
 app.command("tick")(tick.command)
+app.command("plot-window")(plot_window.command)
 
 
 def _version(value: bool) -> None:

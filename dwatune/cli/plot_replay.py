@@ -18,7 +18,7 @@ def command(
     ctx: typer.Context,
     folder: Annotated[Path, typer.Argument(help="A folder written by `dwatune replay --out`.")],
     out: Annotated[
-        Path | None, typer.Option(help="Figure file (.png, .svg, .pdf) [DIR/replay.png].")
+        Path | None, typer.Option(help="Figure file (.png, .svg, .pdf); default DIR/replay.png.")
     ] = None,
 ) -> None:
     """Draw commanded against recorded twists over time and the path with the marked ticks."""
