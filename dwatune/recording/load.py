@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Generic, Literal, TypeVar
@@ -15,7 +15,7 @@ import numpy as np
 from dwatune.errors import RecordingError, UsageError
 from dwatune.recording.clock import Clock, measure_clock
 from dwatune.recording.roles import TWIST_STAMPED, Roles, assign_roles, one_topic_per_frame
-from dwatune.recording.source import Format, TopicMeta, open_source
+from dwatune.recording.source import Format, Source, TopicMeta, open_source
 from dwatune.recording.streams import (
     I64,
     GridMessage,
@@ -29,6 +29,7 @@ from dwatune.recording.streams import (
     TfStream,
     TwistBuilder,
     TwistStream,
+    frame_name,
     grid_message,
 )
 from dwatune.recording.tf import TfBuffer
@@ -51,6 +52,9 @@ class ReadOptions:
     read_costmap: bool = False
     fast_decode: bool = True
     """Decode the heavy types with :mod:`~dwatune.recording.fastdecode` (rosbags otherwise)."""
+    scan_beams: bool = True
+    """Keep every scan's beams; False keeps only their times and geometry (empty ``ranges``),
+    for a replay that reads the beams a window at a time with :class:`ScanWindows`."""
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tf_tolerance_s) and 0.0 <= self.tf_tolerance_s <= 86_400.0):
@@ -186,50 +190,172 @@ def open_recording(paths: Sequence[Path | str], options: ReadOptions | None = No
     opts = options or ReadOptions()
     with open_source([Path(p) for p in paths], distro=opts.distro) as src:
         roles = assign_roles(src.topics, opts.topics, recording=src.name)
-        builders: dict[str, Any] = {}
-        if roles.odom:
-            builders[roles.odom] = OdomBuilder(roles.odom)
-        for topic in roles.scans:
-            builders[topic] = ScanBuilder(topic)
-        if roles.plan:
-            builders[roles.plan] = PathBuilder(roles.plan)
-        if roles.goal:
-            builders[roles.goal] = PathBuilder(roles.goal, single=True)
-        if roles.cmd:
-            stamped = src.topics[roles.cmd].msgtype == TWIST_STAMPED
-            builders[roles.cmd] = TwistBuilder(roles.cmd, stamped)
-        if roles.tf:
-            builders[roles.tf] = TfBuilder(static=False)
-        if roles.tf_static:
-            builders[roles.tf_static] = TfBuilder(static=True)
+        stamped = bool(roles.cmd) and src.topics[roles.cmd or ""].msgtype == TWIST_STAMPED
+
+        def builders() -> dict[str, Any]:
+            made: dict[str, Any] = {}
+            if roles.odom:
+                made[roles.odom] = OdomBuilder(roles.odom)
+            for topic in roles.scans:
+                made[topic] = ScanBuilder(topic) if opts.scan_beams else _ScanGeometry(topic)
+            if roles.plan:
+                made[roles.plan] = PathBuilder(roles.plan)
+            if roles.goal:
+                made[roles.goal] = PathBuilder(roles.goal, single=True)
+            if roles.cmd:
+                made[roles.cmd] = TwistBuilder(roles.cmd, stamped)
+            if roles.tf:
+                made[roles.tf] = TfBuilder(static=False)
+            if roles.tf_static:
+                made[roles.tf_static] = TfBuilder(static=True)
+            return made
+
         grids: dict[str, list[GridMessage]] = {}
         for grid_topic in (roles.map, roles.costmap if opts.read_costmap else None):
             if grid_topic:
                 grids[grid_topic] = []
-        fast = {t: d for t in builders if opts.fast_decode and (d := src.fast_decoder(t))}
-        for topic, receive, data in src.raw([*builders, *grids]):
-            decoder = fast.get(topic)
-            fields = decoder(data) if decoder is not None else None
-            if fields is not None:
-                builders[topic].add_fields(receive, *fields)
-                continue
-            msg = src.decode(topic, data)
-            try:
-                if topic in grids:
-                    grids[topic].append(grid_message(receive, msg))
-                else:
-                    builders[topic].add(receive, msg)
-            except (AttributeError, TypeError) as err:
-                msgtype = src.topics[topic].msgtype
-                text = (
-                    f"{src.name}: topic {topic}: the recording's own definition of {msgtype} "
-                    f"is not the standard one ({err}); name another topic for this role"
-                )
-                raise RecordingError(text) from err
+        streams = _read_sliced(src, builders, grids, opts.fast_decode)
         span = (src.start_ns, src.end_ns)
         paths_t, fmt, topics = src.paths, src.format, src.topics
-    streams = {topic: b.build() for topic, b in builders.items()}
     return _assemble(paths_t, fmt, topics, roles, streams, grids, opts, span)
+
+
+# Receive time read and built into arrays per slice: a builder's per-message Python objects
+# live for one slice only, so the memory of a read is that of its arrays.
+_SLICE_NS = 60_000_000_000
+_LAST_NS = 2**63 - 2
+
+
+def _read_sliced(
+    src: Source,
+    builders: Callable[[], dict[str, Any]],
+    grids: Mapping[str, list[GridMessage]],
+    fast_decode: bool,
+) -> dict[str, Any]:
+    """The streams of the topics of ``builders()`` (and the grids, into ``grids``), read a
+    slice of receive time at a time; the same streams as one read of the whole recording."""
+    parts: dict[str, list[Any]] = {}
+    lo = 0
+    while True:
+        # The last slice is open-ended: a file's summary may lack the last message's time.
+        hi = lo + _SLICE_NS - 1 if lo + _SLICE_NS <= src.end_ns else _LAST_NS
+        made = builders()
+        _read(src, made, grids, fast_decode, (lo, hi))
+        for topic, builder in made.items():
+            parts.setdefault(topic, []).append(builder.build())
+        if hi == _LAST_NS:
+            return {topic: _concat(streams) for topic, streams in parts.items()}
+        lo = max(hi + 1, src.start_ns) if lo == 0 else hi + 1
+
+
+def _concat(parts: list[S]) -> S:
+    """One stream of the messages of ``parts`` (streams of one topic, in receive order)."""
+    if len(parts) == 1:
+        return parts[0]
+    first = next((p for p in parts if p.receive.shape[0]), parts[0])  # type: ignore[attr-defined]
+    changes: dict[str, Any] = {}
+    for f in dataclasses.fields(first):  # type: ignore[arg-type]
+        values = [getattr(p, f.name) for p in parts]
+        if isinstance(values[0], np.ndarray):
+            changes[f.name] = np.concatenate(values)
+        elif isinstance(values[0], tuple):
+            changes[f.name] = tuple(x for v in values for x in v)
+    return dataclasses.replace(first, **changes)  # type: ignore[type-var]
+
+
+def _read(
+    src: Source,
+    builders: Mapping[str, Any],
+    grids: Mapping[str, list[GridMessage]],
+    fast_decode: bool,
+    window_ns: tuple[int, int] | None = None,
+) -> None:
+    """Decode the messages of the builders' and grids' topics (received within ``window_ns``)
+    into them.
+
+    Raises:
+        RecordingError: A message does not decode, or its type is not the standard one.
+    """
+    fast = {t: d for t in builders if fast_decode and (d := src.fast_decoder(t))}
+    for topic, receive, data in src.raw([*builders, *grids], window_ns):
+        decoder = fast.get(topic)
+        fields = decoder(data) if decoder is not None else None
+        if fields is not None:
+            builders[topic].add_fields(receive, *fields)
+            continue
+        msg = src.decode(topic, data)
+        try:
+            if topic in grids:
+                grids[topic].append(grid_message(receive, msg))
+            else:
+                builders[topic].add(receive, msg)
+        except (AttributeError, TypeError) as err:
+            msgtype = src.topics[topic].msgtype
+            text = (
+                f"{src.name}: topic {topic}: the recording's own definition of {msgtype} "
+                f"is not the standard one ({err}); name another topic for this role"
+            )
+            raise RecordingError(text) from err
+
+
+_NO_BEAMS = np.zeros(0, np.float32)
+
+
+@dataclass(slots=True)
+class _ScanGeometry(ScanBuilder):
+    """A :class:`ScanBuilder` that keeps each scan's times and geometry but not its beams."""
+
+    def add_fields(
+        self,
+        receive: int,
+        stamp: int,
+        frame_id: str,
+        angle_min: float,
+        angle_increment: float,
+        range_min: float,
+        range_max: float,
+        ranges: Any,
+    ) -> None:
+        """Add one message given as its fields; its ranges are left out."""
+        if not self.ranges:
+            self.frame_id = frame_name(frame_id)
+        self.times.add(receive, stamp)
+        self.scalars.append((angle_min, angle_increment, range_min, range_max))
+        self.ranges.append(_NO_BEAMS)
+
+
+class ScanWindows:
+    """The scans of a recording opened with ``scan_beams=False``, read with their beams one
+    receive-time window at a time (a context manager: it keeps the recording open)."""
+
+    def __init__(self, rec: Recording, options: ReadOptions) -> None:
+        self._rec = rec
+        self._fast = options.fast_decode
+        self._src = open_source(list(rec.paths), distro=options.distro)
+
+    def __enter__(self) -> ScanWindows:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._src.__exit__(*exc)
+
+    def read(self, window_ns: tuple[int, int]) -> tuple[Timed[ScanStream], ...]:
+        """The recording's scans (as in ``rec.scans``, same order and clock) received from
+        ``window_ns[0]`` to ``window_ns[1]`` (both included), beams and all.
+
+        Raises:
+            RecordingError: A scan does not decode, or the file is damaged part-way.
+        """
+        topics = [s.stream.topic for s in self._rec.scans]
+        builders = {t: ScanBuilder(t) for t in topics}
+        _read(self._src, builders, {}, self._fast, window_ns)
+        clock = self._rec.clock
+        scans = []
+        for whole, topic in zip(self._rec.scans, topics, strict=True):
+            # The frame is the one of the topic's first message in the whole recording.
+            s = dataclasses.replace(builders[topic].build(), frame_id=whole.stream.frame_id)
+            scans.append(_sorted(s, clock.times(topic, s.receive, s.stamp)))
+        return tuple(scans)
 
 
 def _assemble(

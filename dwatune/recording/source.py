@@ -145,22 +145,28 @@ class Source:
         """The recording's file name (the first part's, for split bags)."""
         return self.paths[0].name
 
-    def raw(self, topics: Iterable[str]) -> Iterator[tuple[str, int, bytes | memoryview]]:
-        """Yield ``(topic, receive_ns, data)`` of the given topics, in receive-time order.
+    def raw(
+        self, topics: Iterable[str], window_ns: tuple[int, int] | None = None
+    ) -> Iterator[tuple[str, int, bytes | memoryview]]:
+        """Yield ``(topic, receive_ns, data)`` of the given topics, in receive-time order;
+        with ``window_ns = (lo, hi)``, only the messages received from ``lo`` to ``hi``
+        (both included), found through the file's index where it has one.
 
         Raises:
             RecordingError: The file is damaged part-way.
         """
         wanted = [t for t in topics if t in self.topics]
-        if not wanted:
+        if not wanted or (window_ns is not None and window_ns[1] < window_ns[0]):
             return
+        # Both readers take a half-open [start, stop) range.
+        start, stop = (None, None) if window_ns is None else (window_ns[0], window_ns[1] + 1)
         try:
             if self._reader is not None:
                 conns = [c for t in wanted for c in self._connections[t]]
-                for conn, stamp, data in self._reader.messages(connections=conns):
+                for conn, stamp, data in self._reader.messages(conns, start, stop):
                     yield conn.topic, stamp, data
             else:
-                for _, channel, message in self._mcap.iter_messages(topics=wanted):
+                for _, channel, message in self._mcap.iter_messages(wanted, start, stop):
                     yield channel.topic, message.log_time, message.data
         except _DAMAGE_ERRORS as err:
             reason = str(err) or "an index or record is inconsistent"
@@ -414,11 +420,15 @@ class _McapIter:
 
     reader: Any
 
-    def iter_messages(self, topics: list[str]) -> Iterator[tuple[Any, Any, Any]]:
+    def iter_messages(
+        self, topics: list[str], start: int | None, stop: int | None
+    ) -> Iterator[tuple[Any, Any, Any]]:
         from mcap.exceptions import McapError
 
         try:
-            yield from self.reader.iter_messages(topics=topics)
+            yield from self.reader.iter_messages(
+                topics=topics, starting_at=start, ending_before=stop
+            )
         except McapError as err:
             raise EOFError(str(err)) from err
 

@@ -188,7 +188,19 @@ def odom_future(
     return np.asarray(path[keep], np.float64)
 
 
-def iter_ticks(
+@dataclass(frozen=True, slots=True)
+class TickGrid:
+    """The ticks of a replay: tick ``k`` is at ``start_ns + k * period_ns``, for ``k`` from 0
+    to ``count - 1``."""
+
+    start_ns: int
+    period_ns: int
+    count: int
+    with_goal: bool
+    """Whether the recorded goal can be moved into odom (else frames have no goal)."""
+
+
+def tick_grid(
     rec: Recording,
     frequency: float,
     *,
@@ -196,10 +208,15 @@ def iter_ticks(
     require_scans: bool,
     start_ns: int | None,
     end_ns: int | None,
-    plan_time: Literal["stamp", "tick"],
-    future_window_m: float,
-) -> Iterator[Frame]:
-    """The generator behind :meth:`Recording.ticks` (see there)."""
+) -> TickGrid:
+    """The ticks :meth:`Recording.ticks` yields (see there); needs the scans' times and
+    geometry, not their beams.
+
+    Raises:
+        UsageError: The frequency is out of range.
+        RecordingError: A needed input is missing, or the span is empty.
+        TransformError: A frame cannot be transformed into the odom frame.
+    """
     if not (math.isfinite(frequency) and 1e-3 <= frequency <= 1e6):
         msg = f"controller frequency {frequency} Hz: expected 0.001 to 1000000 Hz"
         raise UsageError(msg)
@@ -217,8 +234,42 @@ def iter_ticks(
             raise RecordingError(msg)
     period = round(1e9 / frequency)
     with_goal = rec.goal is not None and _goal_connected(rec)
-    return _generate(rec, movers, lo, period, (hi - lo) // period + 1, plan, plan_time,
-                     future_window_m, with_goal)  # fmt: skip
+    return TickGrid(lo, period, (hi - lo) // period + 1, with_goal)
+
+
+def grid_frames(
+    rec: Recording,
+    grid: TickGrid,
+    ticks: range,
+    *,
+    plan: PlanSource,
+    require_scans: bool,
+    plan_time: Literal["stamp", "tick"],
+    future_window_m: float,
+) -> Iterator[Frame]:
+    """The frames of ticks ``ticks`` (a part of ``range(grid.count)``) of ``grid``, from
+    ``rec``, whose scans may be only those the ticks see (the rest as when ``grid`` was made)."""
+    movers = [_ScanMover(rec, timed) for timed in rec.scans] if require_scans else []
+    return _generate(rec, movers, grid, ticks, plan, plan_time, future_window_m)
+
+
+def iter_ticks(
+    rec: Recording,
+    frequency: float,
+    *,
+    plan: PlanSource,
+    require_scans: bool,
+    start_ns: int | None,
+    end_ns: int | None,
+    plan_time: Literal["stamp", "tick"],
+    future_window_m: float,
+) -> Iterator[Frame]:
+    """The generator behind :meth:`Recording.ticks` (see there)."""
+    grid = tick_grid(
+        rec, frequency, plan=plan, require_scans=require_scans, start_ns=start_ns, end_ns=end_ns
+    )
+    return grid_frames(rec, grid, range(grid.count), plan=plan, require_scans=require_scans,
+                       plan_time=plan_time, future_window_m=future_window_m)  # fmt: skip
 
 
 def _check_frames(rec: Recording, plan: PlanSource, require_scans: bool) -> None:
@@ -267,20 +318,19 @@ _BLOCK = 1024
 def _generate(
     rec: Recording,
     movers: list[_ScanMover],
-    lo: int,
-    period: int,
-    n: int,
+    grid: TickGrid,
+    ticks: range,
     plan: PlanSource,
     plan_time: Literal["stamp", "tick"],
     window: float,
-    with_goal: bool,
 ) -> Iterator[Frame]:
     o = rec.require_odom()
     scan_cache: list[tuple[int, Scan | None]] = [(-1, None) for _ in movers]
     plan_cache: tuple[int, Path2D | None] = (-1, None)
     no_index = [-1] * _BLOCK
-    for first in range(0, n, _BLOCK):
-        at = lo + period * np.arange(first, min(n, first + _BLOCK), dtype=np.int64)
+    lo, period, with_goal = grid.start_ns, grid.period_ns, grid.with_goal
+    for first in range(ticks.start, ticks.stop, _BLOCK):
+        at = lo + period * np.arange(first, min(ticks.stop, first + _BLOCK), dtype=np.int64)
         odom_i = _latest_many(o.t, at)
         scan_i = [_latest_many(m.timed.t, at) for m in movers]
         plan_i = _latest_many(rec.plan.t, at) if rec.plan is not None else no_index

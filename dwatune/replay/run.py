@@ -8,6 +8,7 @@ interrupted or failing replay keeps every finished tick.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
@@ -20,10 +21,12 @@ import numpy as np
 
 from dwatune.costmap import LocalCostmap, RecordedCostmaps
 from dwatune.decisions import status_counts
-from dwatune.errors import RecordingError
+from dwatune.errors import RecordingError, UsageError
 from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile, resolve_profile
 from dwatune.recording import ReadOptions, Recording, open_recording
+from dwatune.recording.load import ScanWindows
+from dwatune.recording.ticks import TickGrid, grid_frames, tick_grid
 from dwatune.replay.clearance import ObstacleDistance, constant_velocity_rollout
 from dwatune.types import Decision, DecisionStatus, Frame, PlannerInput, SampleStatus
 
@@ -53,6 +56,14 @@ class ReplayOptions:
     plan: PlanChoice = "recorded"
     costmap: CostmapChoice = "scans"
     read: ReadOptions = field(default_factory=ReadOptions)
+    window_s: float | None = 60.0
+    """Ticks planned per read of the scans' beams, so that memory does not grow with the
+    recording; None reads every beam up front. The results are the same either way."""
+
+    def __post_init__(self) -> None:
+        if self.window_s is not None and not (math.isfinite(self.window_s) and self.window_s > 0.0):
+            msg = f"replay window {self.window_s} s: expected a positive number of seconds"
+            raise UsageError(msg)
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,16 +105,16 @@ class Replay:
             start_ns = first if start_ns is None else max(start_ns, first)
         local = LocalCostmap(profile.costmap, profile.footprint, frame_id=rec.odom_frame)
         source = recorded or local
-        frames = rec.ticks(
+        grid = tick_grid(
+            rec,
             profile.controller_frequency,
             plan=opts.plan,
             require_scans=opts.costmap == "scans",
             start_ns=start_ns,
             end_ns=end_ns,
-            plan_time="tick",
         )
         distance: ObstacleDistance | None = None
-        for frame in frames:
+        for frame in self._frames(grid):
             t0 = time.perf_counter()
             costmap = source.update(frame.pose, frame.scans, frame.time_ns)
             t1 = time.perf_counter()
@@ -115,6 +126,44 @@ class Replay:
             t2 = time.perf_counter()
             row = _row(rec, frame, decision, distance, profile, t1 - t0, t2 - t1)
             yield TickResult(row, frame, inp, decision)
+
+    def _frames(self, grid: TickGrid) -> Iterator[Frame]:
+        """The frames of ``grid``; with a window, a window of ticks at a time, each from the
+        recording with only the scans those ticks see (their beams read then)."""
+        rec, opts = self.recording, self.options
+        scans = opts.costmap == "scans"
+        kwargs: dict[str, Any] = {
+            "plan": opts.plan,
+            "require_scans": scans,
+            "plan_time": "tick",
+            "future_window_m": 6.0,
+        }
+        if opts.window_s is None or not scans:
+            # Without scans in use, nothing is read a window at a time.
+            yield from grid_frames(rec, grid, range(grid.count), **kwargs)
+            return
+        step = max(1, round(opts.window_s * 1e9 / grid.period_ns))
+        with ScanWindows(rec, opts.read) as windows:
+            for first in range(0, grid.count, step):
+                ticks = range(first, min(grid.count, first + step))
+                window = _scans_received(rec, grid, ticks)
+                part = dataclasses.replace(rec, scans=windows.read(window))
+                yield from grid_frames(part, grid, ticks, **kwargs)
+
+
+def _scans_received(rec: Recording, grid: TickGrid, ticks: range) -> tuple[int, int]:
+    """The receive times (first, last) of the scans ``ticks`` see: for each scanner, from its
+    latest scan at or before the first tick to its latest at or before the last."""
+    first = grid.start_ns + grid.period_ns * ticks.start
+    last = grid.start_ns + grid.period_ns * (ticks.stop - 1)
+    lo, hi = [], []
+    for s in rec.scans:
+        a, b = np.searchsorted(s.t, [first, last], side="right") - 1
+        if b >= 0:
+            received = s.stream.receive[max(a, 0) : b + 1]
+            lo.append(int(received.min()))
+            hi.append(int(received.max()))
+    return (min(lo), max(hi)) if lo else (0, -1)
 
 
 def _row(
@@ -205,6 +254,8 @@ def prepare_replay(
     read = opts.read
     if opts.costmap == "recorded" and not read.read_costmap:
         read = ReadOptions(**{**_fields(read), "read_costmap": True})
+    if opts.window_s is not None:
+        read = ReadOptions(**{**_fields(read), "scan_beams": False})
     rec = open_recording(paths, read)
     rec.require_odom()
     if opts.plan == "recorded" and rec.plan is None:
