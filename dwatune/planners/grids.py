@@ -169,73 +169,50 @@ def _propagate_kernel(
 
 
 @kernel
-def _bfs_kernel(
-    data: NDArray[np.uint8],
-    within_robot: NDArray[np.bool_],
-    use_within: bool,
-    seeds_mx: I64,
-    seeds_my: I64,
-) -> F64:
-    """MapGrid::computeTargetDistance from seeds at 0: FIFO, each cell marked when first reached."""
-    size_y, size_x = data.shape
-    total = size_x * size_y
-    obstacle = float(total)
-    dist = np.full(total, obstacle + 1.0)
-    mark = np.zeros(total, dtype=np.bool_)
-    qx = np.empty(total, dtype=np.int32)
-    qy = np.empty(total, dtype=np.int32)
+def _bfs_kernel(blocked: NDArray[np.bool_], seeds_mx: I64, seeds_my: I64) -> F64:
+    """MapGrid::computeTargetDistance from seeds at 0: FIFO, each cell marked when first reached.
+
+    ``blocked`` (size_y, size_x) says which reached cells hold N and are not expanded. The search
+    runs on a grid padded by one marked cell on each side, so neighbours need no bounds checks;
+    the distances do not depend on the order neighbours are visited in.
+    """
+    size_y, size_x = blocked.shape
+    obstacle = float(size_x * size_y)
+    width = size_x + 2
+    cells = (size_y + 2) * width
+    dist = np.full(cells, obstacle + 1.0)
+    mark = np.ones(cells, dtype=np.bool_)
+    stop = np.zeros(cells, dtype=np.bool_)
+    for y in range(size_y):
+        row = (y + 1) * width + 1
+        for x in range(size_x):
+            mark[row + x] = False
+            stop[row + x] = blocked[y, x]
+    queue = np.empty(size_x * size_y, dtype=np.int64)
     tail = 0
     for s in range(seeds_mx.shape[0]):
-        c = seeds_my[s] * size_x + seeds_mx[s]
+        c = (seeds_my[s] + 1) * width + seeds_mx[s] + 1
         if not mark[c]:
             mark[c] = True
             dist[c] = 0.0
-            qx[tail] = seeds_mx[s]
-            qy[tail] = seeds_my[s]
+            queue[tail] = c
             tail += 1
     head = 0
     while head < tail:
-        cx = np.int64(qx[head])
-        cy = np.int64(qy[head])
-        c = cy * size_x + cx
+        c = queue[head]
         head += 1
         nv = dist[c] + 1.0
-        for d in range(4):
-            if d == 0:
-                if cx == 0:
-                    continue
-                n = c - 1
-                ny = cy
-                nx = cx - 1
-            elif d == 1:
-                if cx == size_x - 1:
-                    continue
-                n = c + 1
-                ny = cy
-                nx = cx + 1
-            elif d == 2:
-                if cy == 0:
-                    continue
-                n = c - size_x
-                ny = cy - 1
-                nx = cx
-            else:
-                if cy == size_y - 1:
-                    continue
-                n = c + size_x
-                ny = cy + 1
-                nx = cx
+        for n in (c - 1, c + 1, c - width, c + width):
             if mark[n]:
                 continue
             mark[n] = True
-            if data[ny, nx] >= 253 and not (use_within and within_robot[ny, nx]):
+            if stop[n]:
                 dist[n] = obstacle
                 continue
             dist[n] = nv
-            qx[tail] = nx
-            qy[tail] = ny
+            queue[tail] = n
             tail += 1
-    return dist.reshape((size_y, size_x))
+    return dist.reshape((size_y + 2, width))[1:-1, 1:-1].copy()
 
 
 def densify_plan(plan: F64, resolution: float) -> F64:
@@ -284,7 +261,10 @@ def propagate_distances(
         raise ValueError(msg)
     w, use = _within(costmap, within_robot)
     if bool(np.all(val == 0.0)):
-        return _bfs_kernel(costmap.data, w, use, mx, my)
+        blocked = costmap.data >= 253
+        if use:
+            blocked &= ~w
+        return _bfs_kernel(blocked, mx, my)
     return _propagate_kernel(costmap.data, w, use, mx, my, val)
 
 
