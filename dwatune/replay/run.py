@@ -92,6 +92,7 @@ class Replay:
     planner: Planner
     planner_name: str
     options: ReplayOptions
+    warm_up: Planner | None = None
 
     def ticks(self) -> Iterator[TickResult]:
         """Yield each tick's result in time order (the planner keeps its state across them)."""
@@ -117,14 +118,20 @@ class Replay:
         for frame in self._frames(grid):
             t0 = time.perf_counter()
             costmap = source.update(frame.pose, frame.scans, frame.time_ns)
-            t1 = time.perf_counter()
+            costmap_s = time.perf_counter() - t0
             if distance is None or distance.costmap is not costmap:
                 distance = ObstacleDistance(costmap)
             plan = None if frame.plan is None else frame.plan.poses
             inp = PlannerInput(costmap, frame.pose, frame.velocity, plan, frame.time_ns)
+            if self.warm_up is not None:
+                # A throwaway planner compiles (or loads) the numba kernels, so that neither the
+                # real planner's state nor the first tick's planning time carries that cost.
+                self.warm_up.plan(inp)
+                self.warm_up = None
+            t1 = time.perf_counter()
             decision = self.planner.plan(inp)
-            t2 = time.perf_counter()
-            row = _row(rec, frame, decision, distance, profile, t1 - t0, t2 - t1)
+            plan_s = time.perf_counter() - t1
+            row = _row(rec, frame, decision, distance, profile, costmap_s, plan_s)
             yield TickResult(row, frame, inp, decision)
 
     def _frames(self, grid: TickGrid) -> Iterator[Frame]:
@@ -277,7 +284,8 @@ def prepare_replay(
         )
         raise RecordingError(msg)
     config = profile.config()
-    return Replay(rec, profile, build_planner(cls, config, keep_rollouts), planner, opts)
+    instance = build_planner(cls, config, keep_rollouts)
+    return Replay(rec, profile, instance, planner, opts, build_planner(cls, config))
 
 
 def _fields(read: ReadOptions) -> dict[str, Any]:
