@@ -11,6 +11,7 @@ import typer
 from dwatune.errors import UsageError
 from dwatune.recording import ReadOptions
 from dwatune.recording.streams import frame_name
+from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
 
 Recordings = Annotated[
     list[Path],
@@ -112,3 +113,29 @@ def read_options(
         static_tf=parse_static_tf(static_tf),
         tf_tolerance_s=tf_tolerance,
     )
+
+
+PLANS = ("recorded", "odom-future")
+COSTMAPS = ("scans", "recorded")
+
+
+def replay_options(
+    *,
+    plan: str,
+    costmap: str,
+    read: ReadOptions,
+    start_s: float | None = None,
+    end_s: float | None = None,
+) -> ReplayOptions:
+    """The library's :class:`ReplayOptions` from ``--plan``, ``--costmap``, ``--from``, ``--to``.
+
+    Raises:
+        UsageError: ``--plan`` or ``--costmap`` is not one of its choices.
+    """
+    for flag, value, choices in (("--plan", plan, PLANS), ("--costmap", costmap, COSTMAPS)):
+        if value not in choices:
+            msg = f"{flag} {value!r}: expected one of {', '.join(choices)}"
+            raise UsageError(msg)
+    plan_choice: PlanChoice = "odom-future" if plan == "odom-future" else "recorded"
+    costmap_choice: CostmapChoice = "recorded" if costmap == "recorded" else "scans"
+    return ReplayOptions(start_s, end_s, plan_choice, costmap_choice, read)

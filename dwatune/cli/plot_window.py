@@ -16,8 +16,6 @@ from dwatune.errors import UsageError
 from dwatune.types import F64
 
 FIGURES = (".png", ".svg", ".pdf")
-PLANS = ("recorded", "odom-future")
-SOURCES = ("scans", "recorded")
 
 
 def _numbers(flag: str, text: str, count: int, form: str) -> list[float]:
@@ -178,7 +176,6 @@ def command(
     """Draw one tick's velocity space as the design chapter does (Vs, Vd, Va, Vr, the samples
     by status and cost), with the rollouts on the costmap."""
     from dwatune.plots import window as w
-    from dwatune.replay import ReplayOptions
 
     with user_errors(ctx):
         target = out or Path("window.gif" if animate else "window.png")
@@ -216,11 +213,6 @@ def command(
             if value is not None:
                 msg = f"{flag} is for --velocity (no recording): a recording gives the robot's pose"
                 raise UsageError(msg)
-        if plan not in PLANS or costmap not in SOURCES:
-            bad = f"--plan {plan!r}" if plan not in PLANS else f"--costmap {costmap!r}"
-            choices = PLANS if plan not in PLANS else SOURCES
-            msg = f"{bad}: with a recording, expected one of {', '.join(choices)}"
-            raise UsageError(msg)
         overrides = o.topic_overrides(
             odom_topic, scan_topic, plan_topic, cmd_topic, costmap=costmap_topic
         )
@@ -231,7 +223,7 @@ def command(
             static_tf=static_tf,
             tf_tolerance=tf_tolerance,
         )
-        options = ReplayOptions(plan=plan, costmap=costmap, read=read)  # type: ignore[arg-type]
+        options = o.replay_options(plan=plan, costmap=costmap, read=read)
         if animate:
             if at is not None:
                 msg = "--animate draws --from T to --to T; --at is for one figure"

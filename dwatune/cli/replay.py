@@ -13,14 +13,10 @@ from rich.table import Table
 from dwatune.cli import _options as o
 from dwatune.cli._common import stderr, stdout, user_errors
 from dwatune.cli.tick import PlannerOpt, ProfileOpt, SetOpt
-from dwatune.errors import RecordingError, UsageError
+from dwatune.errors import RecordingError
 from dwatune.recording.source import group_recordings
 from dwatune.replay import ReplayResult, TickResult, collect, prepare_replay
 from dwatune.replay.mcap_out import McapSink
-from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
-
-PLANS = ("recorded", "odom-future")
-COSTMAPS = ("scans", "recorded")
 
 
 def command(
@@ -62,11 +58,6 @@ def command(
     """Ask the planner what it would command at every tick; write ticks, summary and manifest."""
     code = 0
     with user_errors(ctx):
-        if plan not in PLANS or costmap not in COSTMAPS:
-            bad = f"--plan {plan!r}" if plan not in PLANS else f"--costmap {costmap!r}"
-            choices = PLANS if plan not in PLANS else COSTMAPS
-            msg = f"{bad}: expected one of {', '.join(choices)}"
-            raise UsageError(msg)
         overrides = o.topic_overrides(
             odom_topic, scan_topic, plan_topic, cmd_topic, costmap=costmap_topic
         )
@@ -77,9 +68,9 @@ def command(
             static_tf=static_tf,
             tf_tolerance=tf_tolerance,
         )
-        plan_choice: PlanChoice = "odom-future" if plan == "odom-future" else "recorded"
-        costmap_choice: CostmapChoice = "recorded" if costmap == "recorded" else "scans"
-        options = ReplayOptions(from_s, to_s, plan_choice, costmap_choice, read)
+        options = o.replay_options(
+            plan=plan, costmap=costmap, read=read, start_s=from_s, end_s=to_s
+        )
         groups = group_recordings(recordings)
         for paths in groups:
             replay = prepare_replay(
