@@ -116,6 +116,10 @@ class Replay:
         )
         distance: ObstacleDistance | None = None
         for frame in self._frames(grid):
+            if self.warm_up is not None and recorded is None:
+                # As for the planner below: compile the costmap kernels outside the timings.
+                fresh = LocalCostmap(profile.costmap, profile.footprint, frame_id=rec.odom_frame)
+                fresh.update(frame.pose, frame.scans, frame.time_ns)
             t0 = time.perf_counter()
             costmap = source.update(frame.pose, frame.scans, frame.time_ns)
             costmap_s = time.perf_counter() - t0
