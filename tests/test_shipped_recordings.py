@@ -42,3 +42,31 @@ def test_the_three_formats_give_the_same_ticks():
         assert np.array_equal(a.scans[0].points, c.scans[0].points)
         assert np.array_equal(a.plan.poses, b.plan.poses)
         assert (a.cmd is None) == (c.cmd is None)
+
+
+@pytest.mark.parametrize("planner", ["trajectory", "dwa", "eband", "revisited-dwa"])
+@pytest.mark.parametrize("name", SHIPPED)
+def test_every_planner_replays_every_shipped_recording(tmp_path, name, planner):
+    import json
+
+    import pandas as pd
+    from typer.testing import CliRunner
+
+    from dwatune.cli.app import app
+
+    out = tmp_path / "run"
+    profile = RECORDINGS.parent / "profiles" / f"ridgeback_{planner}.yaml"
+    # The door passage (4 to 9 s) keeps this quick; the MCAP output once per recording.
+    args = ["replay", str(RECORDINGS / name), "--planner", planner, "--profile", str(profile),
+            "--from", "4", "--to", "9", "--out", str(out), "--quiet"]  # fmt: skip
+    if planner == "dwa":
+        args.append("--mcap")
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    ticks = pd.read_parquet(out / "ticks.parquet")
+    assert len(ticks) == 101
+    assert ticks["tick"].is_monotonic_increasing
+    assert json.loads((out / "summary.json").read_text())["ticks"] == 101
+    assert (out / "manifest.json").exists()
+    assert (out / "replay.mcap").exists() == (planner == "dwa")
+    assert not ticks["actual_collision"].any()  # the recorded robot drove through the door
