@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import distance_transform_edt
 
+from dwatune._jit import kernel
 from dwatune.footprint import Footprint
 from dwatune.types import Cost, Costmap
 
@@ -63,15 +64,36 @@ class ObstacleDistance:
         cell, NaN when no outline point is on the map."""
         cm = self.costmap
         pts = outline_points(footprint, cm.resolution / 4.0)
-        c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
-        x = poses[:, 0:1] + c * pts[:, 0] - s * pts[:, 1]
-        y = poses[:, 1:2] + s * pts[:, 0] + c * pts[:, 1]
-        mx = np.floor((x - cm.origin_x) / cm.resolution)
-        my = np.floor((y - cm.origin_y) / cm.resolution)
-        on = (mx >= 0) & (my >= 0) & (mx < cm.size_x) & (my < cm.size_y)
-        if not on.any():
-            return math.nan
-        return float(self.metres[my[on].astype(np.intp), mx[on].astype(np.intp)].min())
+        p = np.ascontiguousarray(poses, dtype=np.float64)
+        if p.ndim != 2 or p.shape[1] != 3:
+            msg = f"poses must be (T, 3), got {p.shape}"
+            raise ValueError(msg)
+        return float(
+            _clearance_kernel(self.metres, cm.resolution, cm.origin_x, cm.origin_y, pts, p)
+        )
+
+
+@kernel
+def _clearance_kernel(metres: F64, res: float, ox: float, oy: float, pts: F64, poses: F64) -> float:
+    """The smallest ``metres`` cell under any outline point at any pose; NaN if none is on."""
+    size_y, size_x = metres.shape
+    best = np.inf
+    seen = False
+    for k in range(poses.shape[0]):
+        c = np.cos(poses[k, 2])
+        s = np.sin(poses[k, 2])
+        for i in range(pts.shape[0]):
+            x = poses[k, 0] + c * pts[i, 0] - s * pts[i, 1]
+            y = poses[k, 1] + s * pts[i, 0] + c * pts[i, 1]
+            mx = np.floor((x - ox) / res)
+            my = np.floor((y - oy) / res)
+            if mx < 0 or my < 0 or mx >= size_x or my >= size_y:
+                continue
+            seen = True
+            value = metres[int(my), int(mx)]
+            if value < best:
+                best = value
+    return best if seen else np.nan
 
 
 def constant_velocity_rollout(pose: F64, command: F64, horizon_s: float, step_s: float) -> F64:

@@ -1,0 +1,43 @@
+"""Replay clearance: the kernel against the plain reference, and hand-checked cases."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from dwatune.footprint import Footprint
+from dwatune.replay.clearance import ObstacleDistance, outline_points
+from dwatune.types import Costmap
+from tests.reference import clearance as ref
+
+SQUARE = Footprint.build([[-0.2, -0.2], [-0.2, 0.2], [0.2, 0.2], [0.2, -0.2]], padding=0.0)
+
+
+def test_a_wall_ahead_by_hand():
+    data = np.zeros((40, 40), dtype=np.uint8)
+    data[:, 30] = 254  # cells x in [3.0, 3.1) of a 0.1 m grid from 0
+    d = ObstacleDistance(Costmap(data, 0.1, 0.0, 0.0))
+    # The square's front edge at x = 2.2 lies in column 22: 8 cells from column 30.
+    assert d.along(SQUARE, np.array([[2.0, 2.0, 0.0]])) == pytest.approx(0.8)
+    assert d.along(SQUARE, np.array([[2.0, 2.0, 0.0], [2.85, 2.0, 0.0]])) == 0.0
+    assert math.isnan(d.along(SQUARE, np.array([[-5.0, -5.0, 0.0]])))
+    free = ObstacleDistance(Costmap(np.zeros((5, 5), dtype=np.uint8), 0.1, 0.0, 0.0))
+    assert free.along(SQUARE, np.array([[0.25, 0.25, 0.3]])) == math.inf
+
+
+@pytest.mark.kernels
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 12))
+def test_kernel_matches_reference(seed, n):
+    rng = np.random.default_rng(seed)
+    data = np.where(rng.random((30, 25)) < 0.05, 254, 0).astype(np.uint8)
+    cm = Costmap(data, 0.1, -1.0, -0.5)
+    d = ObstacleDistance(cm)
+    poses = np.column_stack(
+        [rng.uniform(-1.5, 2.0, n), rng.uniform(-1.0, 3.0, n), rng.uniform(-4, 4, n)]
+    )
+    got = d.along(SQUARE, poses)
+    want = ref.along(d.metres, 0.1, -1.0, -0.5, outline_points(SQUARE, 0.025), poses)
+    assert got == want or (math.isnan(got) and math.isnan(want))
