@@ -59,12 +59,12 @@ class Scan:
 
 @dataclass(frozen=True, slots=True)
 class Path2D:
-    """A plan in the odom frame: ``poses`` (K, 3); ``source_frame`` is the frame it came in."""
+    """A plan in the odom frame: ``poses`` (K, 3); ``source_frame`` is the frame it came in,
+    ``time_ns`` when it was received (it tells one plan message from the next)."""
 
     poses: F64
     source_frame: str
     time_ns: int
-
     def __post_init__(self) -> None:
         if self.poses.ndim != 2 or self.poses.shape[1] != 3 or self.poses.dtype != np.float64:
             msg = f"poses must be float64 (K, 3), got {self.poses.dtype} {self.poses.shape}"
@@ -163,7 +163,10 @@ class PlannerInput:
     """Everything one planning cycle reads, all in the costmap's frame.
 
     ``plan`` is the global plan (K, 3) ``[x, y, yaw]`` as the planner's ROS wrapper receives it,
-    before any transform or pruning; None when there is no plan.
+    before any transform or pruning; None when there is no plan. ``plan_id`` names the global
+    plan it came from: a planner treats a new id as a new plan (move_base's setPlan, called only
+    when the global planner publishes), since one plan moved into the odom frame with a moving
+    map -> odom changes from tick to tick; with None, a plan of other contents is a new plan.
     """
 
     costmap: Costmap
@@ -171,6 +174,7 @@ class PlannerInput:
     velocity: F64
     plan: F64 | None
     time_ns: int = 0
+    plan_id: int | None = None
 
     def __post_init__(self) -> None:
         _vector("pose", self.pose)

@@ -19,6 +19,7 @@ from dwatune.planners.dwa import DWAParams, DWAPlanner
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import obstacle_costs
 from dwatune.planners.dwa.generator import quaternion_yaw
+from dwatune.planners.plan import plan_key
 from dwatune.types import Costmap, DecisionStatus, PlannerInput, SampleStatus
 from tests.reference import dwa as ref
 
@@ -76,11 +77,11 @@ def cases(draw):
 def _run(data, pose, plan, params, vel, flags):
     cm = Costmap(data, RES, ORIGIN, ORIGIN)
     planner = DWAPlanner(PlannerConfig(params, FOOTPRINT, 20.0), keep_rollouts=True)
+    inp = PlannerInput(cm, np.array(pose), np.array(vel), plan)
     state = planner.get_state()
     state["oscillation"]["flags"].update(flags)
-    state["input_plan"] = state["global_plan"] = plan.tolist()
+    state["plan_key"] = plan_key(inp)  # not a new plan: the flags stay
     planner.set_state(state)
-    inp = PlannerInput(cm, np.array(pose), np.array(vel), plan)
     return cm, planner.plan(inp)
 
 

@@ -145,17 +145,43 @@ def test_new_plan_clears_the_oscillation_flags() -> None:
     assert planner.get_state()["oscillation"]["flags"]["forward_pos_only"] is False
 
 
+def test_one_plan_id_is_one_plan_whatever_its_odom_coordinates() -> None:
+    # A moving map -> odom shifts the same global plan in odom from tick to tick: move_base
+    # calls setPlan only for a new plan, so only a new plan_id clears the flags.
+    planner, cm = _planner(), _costmap()
+    first = PlannerInput(cm, np.zeros(3), np.zeros(3), _plan(2.0), plan_id=7)
+    planner.plan(first)
+    planner._osc.flags["forward_pos_only"] = True
+    shifted = _plan(2.0) + np.array([0.0, 0.02, 0.0])
+    planner.plan(PlannerInput(cm, np.zeros(3), np.zeros(3), shifted, plan_id=7))
+    assert planner.get_state()["oscillation"]["flags"]["forward_pos_only"] is True
+    planner.plan(PlannerInput(cm, np.zeros(3), np.zeros(3), shifted, plan_id=8))
+    assert planner.get_state()["oscillation"]["flags"]["forward_pos_only"] is False
+
+
+def test_pruning_applies_to_later_ticks_of_the_same_plan() -> None:
+    plan = _plan(2.0, start=-1.5)
+    planner = _planner(prune_plan=True)
+    cm = _costmap()
+    planner.plan(PlannerInput(cm, np.zeros(3), np.zeros(3), plan, plan_id=1))
+    erased = planner.get_state()["pruned"]
+    planner.plan(PlannerInput(cm, np.array([0.5, 0.0, 0.0]), np.zeros(3), plan, plan_id=1))
+    # the second tick prunes the stored plan further, from where the first left it
+    assert planner.get_state()["pruned"] == int(np.argmax(plan[:, 0] > -0.5))
+    assert planner.get_state()["pruned"] > erased
+
+
 def test_prune_plan_trims_the_stored_plan() -> None:
     plan = _plan(2.0, start=-1.5)
     planner = _planner(prune_plan=True)
     d = _tick(planner, plan)
     assert d.mode == "sampling"
-    stored = planner.get_state()["global_plan"]
-    assert stored[0][0] > -1.0
-    assert len(stored) < len(plan)
+    pruned = planner.get_state()["pruned"]
+    assert pruned > 0
+    assert plan[pruned, 0] > -1.0 >= plan[pruned - 1, 0]
     unpruned = _planner()
     _tick(unpruned, plan)
-    assert len(unpruned.get_state()["global_plan"]) == len(plan)
+    assert unpruned.get_state()["pruned"] == 0
 
 
 def test_no_plan_and_a_plan_outside_the_window() -> None:

@@ -278,6 +278,23 @@ def test_new_frames_are_appended_as_they_enter_the_window() -> None:
     assert later[0, 0] == 1.0
 
 
+def test_a_plan_id_keeps_the_band_while_the_plan_shifts_in_odom() -> None:
+    # The same global plan moved into odom with a drifting map -> odom is not a new plan: the
+    # band is updated, not set again; without ids, other contents are a new plan.
+    cm = Costmap(np.zeros((80, 80), np.uint8), 0.05, -2.0, -2.0)
+    moved, shifted = np.array([0.4, 0.0, 0.0]), straight_plan(0.0, 6.0, y=0.03)
+    bubbles = {}
+    for first_id, second_id in ((1, 1), (1, 2), (None, None)):
+        planner = make_planner()
+        planner.plan(
+            PlannerInput(cm, np.zeros(3), np.zeros(3), straight_plan(0.0, 6.0), plan_id=first_id)
+        )
+        d = planner.plan(PlannerInput(cm, moved, np.zeros(3), shifted, plan_id=second_id))
+        bubbles[second_id] = d.extras["bubbles"]
+    np.testing.assert_array_equal(bubbles[2], bubbles[None])
+    assert bubbles[1].shape != bubbles[2].shape or not np.array_equal(bubbles[1], bubbles[2])
+
+
 @pytest.mark.parametrize("differential", [True, False])
 def test_state_survives_json(differential: bool) -> None:
     plan = straight_plan(-1.6, 1.6, y=0.15)

@@ -82,6 +82,8 @@ def test_plan_in_map_follows_the_moving_map_to_odom(tmp_path):
         got = tick.input.plan
         assert got is not None
         np.testing.assert_allclose(got[:, :2], expected[:, :2], atol=1e-9)
+        # One plan message is one plan to the planner, however it moves in odom.
+        assert tick.input.plan_id == scenes.T0 + round(t_plan * 1e9)
         checked += 1
     assert checked == 61
 

@@ -7,9 +7,22 @@ windowing of transformGlobalPlan and the pruning of prunePlan, with the original
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 
-from dwatune.types import F64, Costmap
+from dwatune.types import F64, Costmap, PlannerInput
+
+
+def plan_key(inp: PlannerInput) -> str:
+    """What identifies ``inp``'s global plan between ticks: its ``plan_id``, else its contents.
+
+    A planner calls its setPlan when the key changes (a new plan from the global planner).
+    """
+    if inp.plan_id is not None:
+        return f"id:{inp.plan_id}"
+    plan = np.zeros((0, 3)) if inp.plan is None else np.ascontiguousarray(inp.plan)
+    return "sha1:" + hashlib.sha1(plan.tobytes(), usedforsecurity=False).hexdigest()
 
 
 def _check(plan: F64, pose: F64) -> None:

@@ -125,8 +125,11 @@ class Replay:
             costmap_s = time.perf_counter() - t0
             if distance is None or distance.costmap is not costmap:
                 distance = ObstacleDistance(costmap)
-            plan = None if frame.plan is None else frame.plan.poses
-            inp = PlannerInput(costmap, frame.pose, frame.velocity, plan, frame.time_ns)
+            # The plan's receive time tells plan messages apart (each odom-future plan is new).
+            plan, plan_id = (
+                (None, None) if frame.plan is None else (frame.plan.poses, frame.plan.time_ns)
+            )
+            inp = PlannerInput(costmap, frame.pose, frame.velocity, plan, frame.time_ns, plan_id)
             if self.warm_up is not None:
                 # A throwaway planner compiles (or loads) the numba kernels, so that neither the
                 # real planner's state nor the first tick's planning time carries that cost.

@@ -1,17 +1,18 @@
 """DWAPlannerROS and DWAPlanner: one control cycle of dwa_local_planner (planners.md section 4).
 
-Each cycle: a plan different from the previous tick's is a new plan (setPlan: the oscillation
-flags and the xy latch clear); the goal check move_base makes first; the plan window (and the
-pruning, which also trims the stored plan, with prune_plan); the critics' targets; then the
-stop-rotate controller within the xy tolerance of the goal, else the sampling (findBestPath) and
-the oscillation flag update.
+Each cycle: a new plan (a new ``plan_id``, or without one other contents) is set (setPlan:
+the oscillation flags and the xy latch clear); the goal check move_base makes first; the plan
+window (and the pruning, which also trims the stored plan, with prune_plan); the critics'
+targets; then the stop-rotate controller within the xy tolerance of the goal, else the sampling
+(findBestPath) and the oscillation flag update.
 
 State kept between ticks, as the original keeps it: the oscillation flags, the xy latch, the
-rotating-to-goal flag, the stored (pruned) plan, the alignment critic's targets (only updated
-while far from the goal), and the map grids of the last sampling cycle, which the stop-rotate
-checks reuse because the original prepares its critics only when sampling. The grids are not
-part of :meth:`DWAPlanner.get_state`; after :meth:`DWAPlanner.set_state` they are those of a
-planner never prepared (every cell DBL_MAX) until the next sampling cycle.
+rotating-to-goal flag, how many points pruning erased from the stored plan, the alignment
+critic's targets (only updated while far from the goal), and the map grids of the last
+sampling cycle, which the stop-rotate checks reuse because the original prepares its critics
+only when sampling. The grids are not part of :meth:`DWAPlanner.get_state`; after
+:meth:`DWAPlanner.set_state` they are those of a planner never prepared (every cell DBL_MAX)
+until the next sampling cycle.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from dwatune.planners.dwa.goal import StopRotateState, goal_reached, position_re
 from dwatune.planners.dwa.scoring import Grids, Scales, Scored, score_samples
 from dwatune.planners.grids import densify_plan, goal_distance_grid, path_distance_grid
 from dwatune.planners.params import DWAParams
-from dwatune.planners.plan import prune_plan, transform_plan
+from dwatune.planners.plan import plan_key, prune_plan, transform_plan
 from dwatune.types import (
     F64,
     Costmap,
@@ -71,7 +72,8 @@ class DWAPlanner:
         p = config.params
         self._osc = OscillationCritic(p.oscillation_reset_dist, p.oscillation_reset_angle)
         self._goal = StopRotateState()
-        self._input_plan: F64 | None = None
+        self._plan_key: str | None = None
+        self._pruned = 0
         self._global_plan: F64 | None = None
         self._align_targets: F64 | None = None
         self._grids: Grids | None = None
@@ -84,8 +86,8 @@ class DWAPlanner:
             "oscillation": self._osc.state(),
             "xy_tolerance_latch": self._goal.latched,
             "rotating_to_goal": self._goal.rotating,
-            "input_plan": _plan_list(self._input_plan),
-            "global_plan": _plan_list(self._global_plan),
+            "plan_key": self._plan_key,
+            "pruned": self._pruned,
             "alignment_targets": _plan_list(self._align_targets),
         }
 
@@ -95,8 +97,9 @@ class DWAPlanner:
         self._goal = StopRotateState(
             bool(state.get("xy_tolerance_latch", False)), bool(state.get("rotating_to_goal", False))
         )
-        self._input_plan = _plan_array(state.get("input_plan"))
-        self._global_plan = _plan_array(state.get("global_plan"))
+        key = state.get("plan_key")
+        self._plan_key = None if key is None else str(key)
+        self._pruned = int(state.get("pruned", 0))
         self._align_targets = _plan_array(state.get("alignment_targets"))
         self._grids = None
 
@@ -108,9 +111,11 @@ class DWAPlanner:
         p = self.config.params
         if inp.plan is None or inp.plan.shape[0] == 0:
             return Decision(ZERO.copy(), DecisionStatus.NO_PLAN, "no_plan")
-        if self._input_plan is None or not np.array_equal(inp.plan, self._input_plan):
-            self._set_plan(inp.plan)
-        assert self._global_plan is not None
+        key = plan_key(inp)
+        if key != self._plan_key:
+            self._set_plan(key)
+        # The stored plan is the one received less what pruning erased, here in today's frame.
+        self._global_plan = inp.plan[min(self._pruned, inp.plan.shape[0]) :]
         latch = p.latch_xy_goal_tolerance
         if self._global_plan.shape[0] and goal_reached(
             p, self._goal, inp.pose, inp.velocity, self._global_plan[-1], latch
@@ -124,11 +129,11 @@ class DWAPlanner:
             return self._stop_rotate(inp, scales, start)
         return self._find_best_path(inp, local, front, scales, start)
 
-    def _set_plan(self, plan: F64) -> None:
+    def _set_plan(self, key: str) -> None:
         self._osc.reset()
         self._goal.latched = False
-        self._input_plan = plan.copy()
-        self._global_plan = plan.copy()
+        self._plan_key = key
+        self._pruned = 0
 
     def _local_plan(self, inp: PlannerInput) -> F64:
         """getLocalPlan: the window of the stored plan, pruned (stored plan too) if prune_plan."""
@@ -139,7 +144,9 @@ class DWAPlanner:
         if self.config.params.prune_plan and local.shape[0]:
             pruned = prune_plan(local, inp.pose)
             # the original erases as many points from the front of the stored plan
-            self._global_plan = self._global_plan[local.shape[0] - pruned.shape[0] :].copy()
+            erased = local.shape[0] - pruned.shape[0]
+            self._pruned += erased
+            self._global_plan = self._global_plan[erased:]
             local = pruned
         return local
 

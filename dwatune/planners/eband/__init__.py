@@ -3,14 +3,14 @@
 One tick is the ROS wrapper's computeVelocityCommands: connect the robot pose at the front of the
 band, append the plan frames that newly entered the window, optimise the band, and let the
 controller (differential by default, holonomic with ``differential_drive: false``) turn it into
-a command. A plan is set (setPlan: window, bubbles, refinement, one optimisation) when its
-content changes, and again after a failed tick, as move_base re-plans after a controller failure.
+a command. A plan is set (setPlan: window, bubbles, refinement, one optimisation) when it is a
+new one (a new ``plan_id``, or without one other contents), and again after a failed tick, as
+move_base re-plans after a controller failure.
 Once the goal is reached the planner stays done until a new plan, as move_base stops calling it.
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
 import time
 from typing import Any, ClassVar
@@ -23,6 +23,7 @@ from dwatune.planners.eband.band import BandSettings, Bubble, CostField, Elastic
 from dwatune.planners.eband.controller import differential_command
 from dwatune.planners.eband.holonomic import holonomic_command
 from dwatune.planners.params import EBandParams
+from dwatune.planners.plan import plan_key
 from dwatune.types import F64, Costmap, Decision, DecisionStatus, PlannerInput
 
 __all__ = ["EBandPlanner", "plan_window"]
@@ -65,10 +66,6 @@ def plan_window(
         end = k - i
         i += 1
     return plan[first:i], (start, end)
-
-
-def _digest(plan: F64) -> str:
-    return hashlib.sha1(np.ascontiguousarray(plan).tobytes(), usedforsecurity=False).hexdigest()
 
 
 def _check(p: EBandParams) -> None:
@@ -150,7 +147,7 @@ class EBandPlanner:
         if plan is None or plan.shape[0] == 0:
             return self._decision(DecisionStatus.NO_PLAN, "no_plan")
         band = ElasticBand(CostField(inp.costmap, self.params.costmap_weight), self.settings)
-        key = _digest(plan)
+        key = plan_key(inp)
         if key != self._plan_key or self._stale:
             self._plan_key = key
             if not self._set_plan(band, plan, inp):
