@@ -5,6 +5,7 @@ from dataclasses import replace
 import numpy as np
 
 from dwatune.footprint import Footprint
+from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import (
     Aggregation,
@@ -20,6 +21,11 @@ from dwatune.types import Costmap, SampleStatus
 
 SQUARE = Footprint(np.array([[-0.1, -0.1], [-0.1, 0.1], [0.1, 0.1], [0.1, -0.1]]))
 """0.2 m square: centred on cell (10, 10) of a 0.05 m map it spans cells 8..12."""
+
+
+def _grids(*grids: np.ndarray) -> Grids:
+    """Grids for the goal_front, alignment, path and goal critics, known in full."""
+    return Grids(LazyGrids.complete(list(grids)), (0, 1, 2, 3))
 
 
 def _map(size: int = 40) -> Costmap:
@@ -202,9 +208,10 @@ def test_scoring_order_statuses_scales_and_first_of_equal_costs() -> None:
     cm = _map()
     cm.data[12, 30] = 254
     free = np.zeros(cm.data.shape)
-    grids = Grids(free, free, free.copy(), free.copy())
-    grids.path[10, 10] = 2.0
-    grids.goal[10, 12] = 1600.0  # N: obstacle value
+    path, goal = free.copy(), free.copy()
+    path[10, 10] = 2.0
+    goal[10, 12] = 1600.0  # N: obstacle value
+    grids = _grids(free, free, path, goal)
     trajs = [[AT], [(1.525, 0.525, 0.0)], [(0.625, 0.525, 0.0)], [AT], [AT]]
     cmds = [(0.1, 0, 0.5), (0.1, 0, 0), (0.1, 0, 0), (0.1, 0, 0.5), (0.1, 0, -0.5)]
     r = _rollouts(*trajs, commands=cmds)
@@ -232,7 +239,7 @@ def test_occdist_zero_switches_the_footprint_check_off() -> None:
         cm,
         r,
         np.zeros(1, np.int8),
-        Grids(free, free, free, free),
+        _grids(free, free, free, free),
         Scales(1.0, 0.01, 0.04, 0.03, 0.03, 0.04, 0.0),
     )
     off = _score(
@@ -240,7 +247,7 @@ def test_occdist_zero_switches_the_footprint_check_off() -> None:
         cm,
         r,
         np.zeros(1, np.int8),
-        Grids(free, free, free, free),
+        _grids(free, free, free, free),
         Scales(1.0, 0.0, 0.04, 0.03, 0.03, 0.04, 0.0),
     )
     assert on.status.tolist() == [SampleStatus.COLLISION]
@@ -259,7 +266,7 @@ def test_oscillation_rejects_first_and_off_map_is_its_own_status() -> None:
         cm,
         r,
         np.zeros(2, np.int8),
-        Grids(free, free, free, free),
+        _grids(free, free, free, free),
         Scales(1.0, 0.0, 0.04, 0.03, 0.03, 0.04, 0.0),
         osc,
     )

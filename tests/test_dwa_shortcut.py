@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dwatune.footprint import Footprint
+from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import map_grid_costs, obstacle_costs
 from dwatune.planners.dwa.critics._outline import (
@@ -27,6 +28,7 @@ from dwatune.planners.footprint_cost import footprint_cells
 from dwatune.planners.params import DWAParams
 from dwatune.types import Costmap, SampleStatus
 from tests.reference import dwa as ref
+from tests.reference import grids as grids_ref
 
 pytestmark = pytest.mark.kernels
 
@@ -134,11 +136,31 @@ def test_four_map_grids_in_one_walk_match_one_critic_at_a_time(seed, fpd) -> Non
         grids.append(g)
     rolled = _rollouts(rng, 15)
     alive = rng.random(15) < 0.85
-    got = dwa_map_grid_costs(cm, (grids[0], grids[1], grids[2], grids[3]), rolled, alive, fpd)
+    got = dwa_map_grid_costs(cm, LazyGrids.complete(grids), (0, 1, 2, 3), rolled, alive, fpd)
     for c, grid in enumerate(grids):
         shift = fpd if c < 2 else 0.0
         one = map_grid_costs(cm, grid, rolled, alive, xshift=shift, stop_on_failure=c >= 2)
         np.testing.assert_array_equal(got[:, c], one)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0.0, 0.325]), st.booleans())
+def test_map_grids_searched_on_demand_match_the_complete_searches(seed, fpd, shared) -> None:
+    rng = np.random.default_rng(seed)
+    cm = _costmap(rng, 0.9)
+    seeds = [
+        np.stack([rng.integers(0, SIZE, k), rng.integers(0, SIZE, k)], axis=1)
+        for k in rng.integers(0, 30, 4)
+    ]
+    rows = (0, 1, 1, 2) if shared else (3, 1, 0, 2)
+    rolled = _rollouts(rng, 15)
+    alive = rng.random(15) < 0.85
+    lazy = LazyGrids.search(cm.data >= 253, seeds)
+    got = dwa_map_grid_costs(cm, lazy, rows, rolled, alive, fpd)
+    full = LazyGrids.complete(
+        [grids_ref.bfs(cm.data, [tuple(c) for c in s.tolist()]) for s in seeds]
+    )
+    np.testing.assert_array_equal(got, dwa_map_grid_costs(cm, full, rows, rolled, alive, fpd))
 
 
 @settings(max_examples=20, deadline=None)

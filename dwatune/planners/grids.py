@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
+from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.footprint_cost import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
@@ -168,53 +169,6 @@ def _propagate_kernel(
     return dist.reshape((size_y, size_x))
 
 
-@kernel
-def _bfs_kernel(blocked: NDArray[np.bool_], seeds_mx: I64, seeds_my: I64) -> F64:
-    """MapGrid::computeTargetDistance from seeds at 0: FIFO, each cell marked when first reached.
-
-    ``blocked`` (size_y, size_x) says which reached cells hold N and are not expanded. The search
-    runs on a grid padded by one marked cell on each side, so neighbours need no bounds checks;
-    the distances do not depend on the order neighbours are visited in.
-    """
-    size_y, size_x = blocked.shape
-    obstacle = float(size_x * size_y)
-    width = size_x + 2
-    cells = (size_y + 2) * width
-    dist = np.full(cells, obstacle + 1.0)
-    mark = np.ones(cells, dtype=np.bool_)
-    stop = np.zeros(cells, dtype=np.bool_)
-    for y in range(size_y):
-        row = (y + 1) * width + 1
-        for x in range(size_x):
-            mark[row + x] = False
-            stop[row + x] = blocked[y, x]
-    queue = np.empty(size_x * size_y, dtype=np.int64)
-    tail = 0
-    for s in range(seeds_mx.shape[0]):
-        c = (seeds_my[s] + 1) * width + seeds_mx[s] + 1
-        if not mark[c]:
-            mark[c] = True
-            dist[c] = 0.0
-            queue[tail] = c
-            tail += 1
-    head = 0
-    while head < tail:
-        c = queue[head]
-        head += 1
-        nv = dist[c] + 1.0
-        for n in (c - 1, c + 1, c - width, c + width):
-            if mark[n]:
-                continue
-            mark[n] = True
-            if stop[n]:
-                dist[n] = obstacle
-                continue
-            dist[n] = nv
-            queue[tail] = n
-            tail += 1
-    return dist.reshape((size_y + 2, width))[1:-1, 1:-1].copy()
-
-
 def densify_plan(plan: F64, resolution: float) -> F64:
     """Return ``plan`` (K, 3) with points inserted where neighbours are more than ``resolution``
     apart: ``ceil(d / res) - 1`` evenly spaced points taking the later point's yaw.
@@ -264,7 +218,7 @@ def propagate_distances(
         blocked = costmap.data >= 253
         if use:
             blocked &= ~w
-        return _bfs_kernel(blocked, mx, my)
+        return LazyGrids.search(blocked, [np.stack([mx, my], axis=1)]).full(0)
     return _propagate_kernel(costmap.data, w, use, mx, my, val)
 
 

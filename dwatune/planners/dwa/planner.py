@@ -24,11 +24,12 @@ from typing import Any, ClassVar
 import numpy as np
 
 from dwatune.planners.base import PlannerConfig
+from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import CRITICS, OscillationCritic
 from dwatune.planners.dwa.goal import StopRotateState, goal_reached, position_reached, stop_rotate
 from dwatune.planners.dwa.scoring import Grids, Scales, Scored, score_samples
-from dwatune.planners.grids import densify_plan, goal_distance_grid, path_distance_grid
+from dwatune.planners.grids import densify_plan, path_seeds
 from dwatune.planners.params import DWAParams
 from dwatune.planners.plan import plan_key, prune_plan, transform_plan
 from dwatune.types import (
@@ -174,18 +175,16 @@ class DWAPlanner:
     def _prepare(self, costmap: Costmap, local: F64, front: F64) -> Grids:
         """Each map-grid critic's prepare(): reset and seed its grid for this costmap."""
         res = costmap.resolution
-        dense = densify_plan(local, res)
-        path, _ = path_distance_grid(costmap, dense)
-        goal, _ = goal_distance_grid(costmap, dense)
-        goal_front, _ = goal_distance_grid(costmap, densify_plan(front, res))
+        path = path_seeds(costmap, densify_plan(local, res))
+        seeds = [path, path[-1:], path_seeds(costmap, densify_plan(front, res))[-1:]]
         targets = self._align_targets
-        if targets is local:
-            alignment = path
-        else:
-            empty = np.zeros((0, 3))
-            aligned = densify_plan(targets if targets is not None else empty, res)
-            alignment, _ = path_distance_grid(costmap, aligned)
-        return Grids(goal_front, alignment, path, goal)
+        alignment = 0
+        if targets is not local:
+            aligned = densify_plan(targets if targets is not None else np.zeros((0, 3)), res)
+            seeds.append(path_seeds(costmap, aligned))
+            alignment = 3
+        # seeds: path, goal, goal_front (the last path cell of each plan), alignment
+        return Grids(LazyGrids.search(costmap.data >= 253, seeds), (2, alignment, 0, 1))
 
     def _find_best_path(
         self, inp: PlannerInput, local: F64, front: F64, scales: Scales, start: float
@@ -249,7 +248,7 @@ class DWAPlanner:
             return Scored(np.full((1, len(CRITICS)), np.nan), np.zeros(1), status)
         rolled = gen.rollouts(p, pos, vel, samples, steps, status == SampleStatus.KEPT)
         grids = self._grids
-        if grids is None or grids.path.shape != inp.costmap.data.shape:
+        if grids is None or grids.shape != inp.costmap.data.shape:
             grids = Grids.fresh(inp.costmap.data.shape)
         return score_samples(
             p, inp.costmap, self.config.footprint, rolled, status, grids, scales, self._osc

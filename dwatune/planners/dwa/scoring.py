@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune.footprint import Footprint
+from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.dwa.critics import (
     CRITICS,
     OscillationCritic,
@@ -55,20 +56,23 @@ _MAP_GRID_COLUMN = {"goal_front": 0, "alignment": 1, "path": 2, "goal": 3}
 class Grids:
     """The four map-grid critics' grids as their last prepare() left them.
 
-    ``goal_front`` and ``goal`` are local-goal grids, ``alignment`` and ``path`` path grids;
-    ``alignment`` is often the ``path`` array itself (same plan, same costmap).
+    Critic c of (goal_front, alignment, path, goal) reads search ``rows[c]`` of ``searches``,
+    each searched only as far as the reads need; ``goal_front`` and ``goal`` are local-goal
+    grids, ``alignment`` and ``path`` path grids (often one search: same plan, same costmap).
     """
 
-    goal_front: F64
-    alignment: F64
-    path: F64
-    goal: F64
+    searches: LazyGrids
+    rows: tuple[int, int, int, int]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """The costmap's shape the grids were prepared for."""
+        return self.searches.shape
 
     @classmethod
     def fresh(cls, shape: tuple[int, int]) -> Grids:
         """Return the grids of critics never prepared: every cell DBL_MAX (no failure)."""
-        g = np.full(shape, DBL_MAX)
-        return cls(g, g, g, g)
+        return cls(LazyGrids.complete([np.full(shape, DBL_MAX)]), (0, 0, 0, 0))
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,8 +153,9 @@ def score_samples(
             if map_grid is None:
                 # the four map-grid critics in one walk, over the samples alive at the first
                 # of them (a superset of those alive at the others)
-                every = (grids.goal_front, grids.alignment, grids.path, grids.goal)
-                map_grid = dwa_map_grid_costs(costmap, every, rollouts, alive, fpd)
+                map_grid = dwa_map_grid_costs(
+                    costmap, grids.searches, grids.rows, rollouts, alive, fpd
+                )
             raw = map_grid[:, _MAP_GRID_COLUMN[name]]
         raw = np.where(alive, raw, np.nan)
         terms[:, c] = raw

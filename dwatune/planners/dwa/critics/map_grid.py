@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
+from dwatune.planners.bfs import LazyGrids, _advance_kernel, _want_kernel
 from dwatune.planners.dwa.generator import I64, Rollouts
 from dwatune.planners.footprint_cost import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
@@ -123,14 +124,68 @@ def map_grid_costs(
 
 
 @kernel
-def _dwa_map_grids_kernel(
-    front: F64,
-    alignment: F64,
-    path: F64,
-    goal: F64,
+def _want_cells_kernel(
+    dist: F64,
+    flags: NDArray[np.uint8],
+    queue: I64,
+    state: I64,
+    rows: I64,
+    width: int,
     resolution: float,
     origin_x: float,
     origin_y: float,
+    size_x: int,
+    size_y: int,
+    poses: F64,
+    trig: F64,
+    offsets: I64,
+    alive: NDArray[np.bool_],
+    xshift: float,
+) -> None:
+    """Search each grid as far as every cell the four critics may read: all on-map poses of
+    the alive trajectories for path and goal, the shifted last pose for the other two."""
+    wanted = np.zeros(dist.shape[0], dtype=np.int64)
+    path, goal = flags[rows[2]], flags[rows[3]]
+    for i in range(alive.shape[0]):
+        if not alive[i] or offsets[i + 1] == offsets[i]:
+            continue
+        for p in range(offsets[i], offsets[i + 1]):
+            mx, my = _world_to_cell_kernel(
+                poses[p, 0], poses[p, 1], origin_x, origin_y, resolution, size_x, size_y
+            )
+            if mx >= 0:
+                c = (my + 1) * width + mx + 1
+                # bfs._want_kernel, written out: a call per pose would cost more than the flag
+                if not path[c] & 5:
+                    path[c] |= 4
+                    wanted[rows[2]] += 1
+                if not goal[c] & 5:
+                    goal[c] |= 4
+                    wanted[rows[3]] += 1
+        p = offsets[i + 1] - 1
+        px, py = poses[p, 0] + xshift * trig[p, 0], poses[p, 1] + xshift * trig[p, 1]
+        mx, my = _world_to_cell_kernel(px, py, origin_x, origin_y, resolution, size_x, size_y)
+        if mx >= 0:
+            c = (my + 1) * width + mx + 1
+            wanted[rows[0]] += _want_kernel(flags, rows[0], c)
+            wanted[rows[1]] += _want_kernel(flags, rows[1], c)
+    obstacle = float(size_x * size_y)
+    for g in range(dist.shape[0]):
+        if wanted[g]:
+            _advance_kernel(dist, flags, queue, state, g, width, obstacle, wanted[g])
+
+
+@kernel
+def _dwa_map_grids_kernel(
+    dist: F64,
+    flags: NDArray[np.uint8],
+    rows: I64,
+    width: int,
+    resolution: float,
+    origin_x: float,
+    origin_y: float,
+    size_x: int,
+    size_y: int,
     poses: F64,
     trig: F64,
     offsets: I64,
@@ -139,10 +194,11 @@ def _dwa_map_grids_kernel(
     out: F64,
 ) -> None:
     # _map_grid_kernel's four DWAPlanner critics in one walk: each pose's shifted and unshifted
-    # cells are computed once, the no-stop grids read at the last pose only
-    size_y, size_x = path.shape
+    # cells are computed once, the no-stop grids read at the last pose only; every cell read
+    # has been searched (_want_cells_kernel), an unmarked one is unreachable
     obstacle = float(size_x * size_y)
     unreachable = obstacle + 1.0
+    front, align, path, goal = rows[0], rows[1], rows[2], rows[3]
     for i in range(alive.shape[0]):
         if not alive[i]:
             continue
@@ -161,8 +217,9 @@ def _dwa_map_grids_kernel(
         if not shifted_ok:
             out[i, 0] = out[i, 1] = OFF_MAP
         elif last > first:
-            out[i, 0] = front[fy, fx]
-            out[i, 1] = alignment[fy, fx]
+            c = (fy + 1) * width + fx + 1
+            out[i, 0] = dist[front, c] if flags[front, c] & 1 else unreachable
+            out[i, 1] = dist[align, c] if flags[align, c] & 1 else unreachable
         else:
             out[i, 0] = out[i, 1] = 0.0
         path_cost = goal_cost = 0.0
@@ -175,8 +232,9 @@ def _dwa_map_grids_kernel(
                 path_cost = path_cost if path_done else OFF_MAP
                 goal_cost = goal_cost if goal_done else OFF_MAP
                 break
+            c = (my + 1) * width + mx + 1
             if not path_done:
-                value = path[my, mx]
+                value = dist[path, c] if flags[path, c] & 1 else unreachable
                 if value == obstacle:
                     value = OBSTACLE
                     path_done = True
@@ -185,7 +243,7 @@ def _dwa_map_grids_kernel(
                     path_done = True
                 path_cost = value
             if not goal_done:
-                value = goal[my, mx]
+                value = dist[goal, c] if flags[goal, c] & 1 else unreachable
                 if value == obstacle:
                     value = OBSTACLE
                     goal_done = True
@@ -201,35 +259,38 @@ def _dwa_map_grids_kernel(
 
 def dwa_map_grid_costs(
     costmap: Costmap,
-    grids: tuple[F64, F64, F64, F64],
+    grids: LazyGrids,
+    rows: tuple[int, int, int, int],
     rollouts: Rollouts,
     alive: NDArray[np.bool_],
     forward_point_distance: float,
 ) -> F64:
     """Return (N, 4) the goal_front, alignment, path and goal critics' costs; NaN where not alive.
 
-    Column c is :func:`map_grid_costs` of ``grids[c]`` with Last: the first two shifted by
-    ``forward_point_distance`` without stop_on_failure, the last two unshifted with it.
+    Column c is :func:`map_grid_costs` of search ``rows[c]`` of ``grids`` (run as far as the
+    reads need) with Last: the first two shifted by ``forward_point_distance`` without
+    stop_on_failure, the last two unshifted with it.
     """
-    for grid in grids:
-        if grid.shape != costmap.data.shape:
-            msg = f"grid shape {grid.shape} differs from the costmap's {costmap.data.shape}"
-            raise ValueError(msg)
+    if grids.shape != costmap.data.shape:
+        msg = f"grid shape {grids.shape} differs from the costmap's {costmap.data.shape}"
+        raise ValueError(msg)
+    index = np.asarray(rows, dtype=np.int64)
+    if index.shape != (4,) or not bool(np.all((index >= 0) & (index < grids.dist.shape[0]))):
+        msg = f"rows must be four searches of the {grids.dist.shape[0]} held, got {rows}"
+        raise ValueError(msg)
     out = np.full((alive.shape[0], 4), np.nan)
-    g = [np.ascontiguousarray(grid, dtype=np.float64) for grid in grids]
-    _dwa_map_grids_kernel(
-        g[0],
-        g[1],
-        g[2],
-        g[3],
+    geometry = (
+        grids.width,
         float(costmap.resolution),
         float(costmap.origin_x),
         float(costmap.origin_y),
-        rollouts.poses,
-        rollouts.trig,
-        rollouts.offsets,
-        np.ascontiguousarray(alive),
-        float(forward_point_distance),
-        out,
+        costmap.size_x,
+        costmap.size_y,
     )
+    walk = (rollouts.poses, rollouts.trig, rollouts.offsets, np.ascontiguousarray(alive))
+    fpd = float(forward_point_distance)
+    _want_cells_kernel(
+        grids.dist, grids.flags, grids.queue, grids.state, index, *geometry, *walk, fpd
+    )
+    _dwa_map_grids_kernel(grids.dist, grids.flags, index, *geometry, *walk, fpd, out)
     return out
