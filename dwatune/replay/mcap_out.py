@@ -5,13 +5,16 @@ Topics, stamped on the recording's clock, so they line up with the original reco
 ``/dwatune/samples`` (MarkerArray: kept rollouts as one line list coloured by total cost, the
 rejected ones as a grey line list in their own namespace); ``/dwatune/costmap`` (OccupancyGrid,
 each time the costmap changed); ``/tf`` (odom -> base).
+
+The samples and the local plan are serialised directly (:mod:`dwatune.replay._cdr`): hundreds
+of rollouts a tick as rosbags objects would cost ten times the planning.
 """
 
 from __future__ import annotations
 
-import itertools
+from collections.abc import Sequence
+from functools import lru_cache
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from matplotlib import colormaps
@@ -19,6 +22,7 @@ from numpy.typing import NDArray
 
 from dwatune.costmap.recorded import cost_to_occupancy
 from dwatune.recording.writer import RecordingWriter
+from dwatune.replay import _cdr
 from dwatune.replay.run import TickResult
 from dwatune.types import Costmap, SampleStatus
 
@@ -33,15 +37,95 @@ CMD, LOCAL_PLAN, SAMPLES, COSTMAP, TF = (
 
 # Points kept per drawn rollout: enough to see its curve, few enough for hundreds per tick.
 ROLLOUT_POINTS = 8
+# Colour of the rejected rollouts (RGBA).
+REJECTED_RGBA = (0.6, 0.6, 0.6, 0.35)
+_KEPT = int(SampleStatus.KEPT)
+_VIRIDIS = colormaps["viridis"]
 
 
-def _thin(traj: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``traj`` with at most ROLLOUT_POINTS poses, evenly spread, both ends kept."""
-    n = traj.shape[0]
+# Points of a drawn rollout's line list: each of its ROLLOUT_POINTS - 1 segments twice.
+_WIDTH = 2 * (ROLLOUT_POINTS - 1)
+
+
+def _thinned(n: int) -> NDArray[np.intp]:
+    """Which poses of an ``n``-pose rollout are drawn: at most ROLLOUT_POINTS, evenly spread,
+    both ends kept."""
     if n <= ROLLOUT_POINTS:
-        return traj
-    keep = np.unique(np.linspace(0, n - 1, ROLLOUT_POINTS).round().astype(np.intp))
-    return np.asarray(traj[keep], dtype=np.float64)
+        return np.arange(n, dtype=np.intp)
+    return np.unique(np.linspace(0, n - 1, ROLLOUT_POINTS).round().astype(np.intp))
+
+
+@lru_cache(maxsize=16)
+def _segment_table(size: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """For every rollout length ``n < size``: row ``n`` of the first array holds the pose
+    indices of the line list's points (the drawn poses as consecutive pairs, then padding), the
+    second how many points that is (none below 2 poses)."""
+    table = np.zeros((size, _WIDTH), dtype=np.intp)
+    counts = np.zeros(size, dtype=np.intp)
+    for n in range(2, size):
+        keep = _thinned(n)
+        pairs = np.stack([keep[:-1], keep[1:]], axis=1).reshape(-1)
+        table[n, : pairs.size] = pairs
+        counts[n] = pairs.size
+    table.flags.writeable = False
+    counts.flags.writeable = False
+    return table, counts
+
+
+def _line_points(
+    flat: NDArray[np.float64],
+    starts: NDArray[np.intp],
+    lengths: NDArray[np.intp],
+    chosen: NDArray[np.intp],
+) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    """The line list of rollouts ``chosen`` (in that order), rollout ``i`` being
+    ``flat[starts[i] : starts[i] + lengths[i]]``: its points (M, 3) with z = 0, and how many
+    points each chosen rollout gave."""
+    n = lengths[chosen]
+    if not n.size:
+        return np.zeros((0, 3)), n
+    # Table sizes are powers of two, so that a few tables serve every tick.
+    table, per = _segment_table(max(64, 1 << int(n.max()).bit_length()))
+    counts = per[n]
+    index = (starts[chosen, None] + table[n])[np.arange(_WIDTH) < counts[:, None]]
+    points = flat.take(index, axis=0)
+    points[:, 2] = 0.0
+    return points, counts
+
+
+def samples_message(
+    t_ns: int,
+    frame_id: str,
+    status: NDArray[np.int8],
+    total: NDArray[np.float64],
+    rollouts: Sequence[NDArray[np.float64]],
+) -> bytes:
+    """The CDR bytes of the samples' visualization_msgs/MarkerArray, stamped ``t_ns`` in
+    ``frame_id``: a DELETEALL (ns "clear"), then one line list (ns "kept", id 1) of the kept
+    rollouts, each coloured by its total cost on viridis over the kept totals' range, and one
+    (ns "rejected", id 1) of the others in grey. Each rollout is drawn through at most
+    ROLLOUT_POINTS of its poses; rollouts of fewer than 2 poses are not drawn."""
+    kept = status == _KEPT
+    costs = total[kept]
+    lo, hi = (float(costs.min()), float(costs.max())) if costs.size else (0.0, 1.0)
+    lengths = np.fromiter(map(len, rollouts), dtype=np.intp, count=len(rollouts))
+    flat = np.concatenate(rollouts) if rollouts else np.zeros((0, 3))
+    starts = np.cumsum(lengths) - lengths
+    buf = _cdr.CdrBuffer()
+    buf.u32(3)
+    none = np.zeros((0, 3)), np.zeros((0, 4), dtype=np.float32)
+    _cdr.line_list_marker(buf, t_ns, frame_id, "clear", 0, _cdr.DELETEALL, *none)
+    chosen = np.flatnonzero(kept)
+    points, counts = _line_points(flat, starts, lengths, chosen)
+    value = (total[chosen] - lo) / (hi - lo) if hi > lo else np.zeros(chosen.size)
+    rgba = np.asarray(_VIRIDIS(value), dtype=np.float32).reshape(-1, 4)
+    colours = np.repeat(rgba, counts, axis=0)
+    _cdr.line_list_marker(buf, t_ns, frame_id, "kept", 1, _cdr.ADD, points, colours)
+    points, _ = _line_points(flat, starts, lengths, np.flatnonzero(~kept))
+    colours = np.empty((points.shape[0], 4), dtype=np.float32)
+    colours[:] = REJECTED_RGBA
+    _cdr.line_list_marker(buf, t_ns, frame_id, "rejected", 1, _cdr.ADD, points, colours)
+    return buf.data()
 
 
 class McapSink:
@@ -52,7 +136,6 @@ class McapSink:
         self.odom_frame = odom_frame
         self.base_frame = base_frame
         self._last_costmap: Costmap | None = None
-        self._cmap = colormaps["viridis"]
 
     def __enter__(self) -> McapSink:
         return self
@@ -73,12 +156,28 @@ class McapSink:
         samples = d.samples
         rollout = None if samples is None else samples.chosen_rollout
         poses = rollout if rollout is not None and rollout.shape[0] else np.zeros((0, 3))
-        w.path(LOCAL_PLAN, t, stamp_ns=t, frame_id=self.odom_frame, poses=poses)
+        self._local_plan(t, poses)
         if tick.input.costmap is not self._last_costmap:
             self._costmap(t, tick.input.costmap)
             self._last_costmap = tick.input.costmap
         if samples is not None and samples.rollouts is not None:
             self._markers(t, samples.status, samples.total, samples.rollouts)
+
+    def _markers(
+        self,
+        t: int,
+        status: NDArray[np.int8],
+        total: NDArray[np.float64],
+        rollouts: Sequence[NDArray[np.float64]],
+    ) -> None:
+        msgtype, msgdef = _cdr.MARKER_ARRAY
+        data = samples_message(t, self.odom_frame, status, total, rollouts)
+        self.writer.raw(SAMPLES, msgtype, t, data, msgdef=msgdef)
+
+    def _local_plan(self, t: int, poses: NDArray[np.float64]) -> None:
+        msgtype, msgdef = _cdr.PATH
+        data = _cdr.path_message(t, self.odom_frame, np.asarray(poses, dtype=np.float64))
+        self.writer.raw(LOCAL_PLAN, msgtype, t, data, msgdef=msgdef)
 
     def _costmap(self, t: int, costmap: Costmap) -> None:
         self.writer.occupancy_grid(
@@ -89,80 +188,4 @@ class McapSink:
             resolution=costmap.resolution,
             origin=(costmap.origin_x, costmap.origin_y, 0.0),
             data=cost_to_occupancy(costmap.data),
-        )
-
-    def _markers(
-        self, t: int, status: NDArray[np.int8], total: NDArray[np.float64], rollouts: Any
-    ) -> None:
-        w = self.writer
-        kept = status == SampleStatus.KEPT
-        costs = total[kept]
-        lo, hi = (float(costs.min()), float(costs.max())) if costs.size else (0.0, 1.0)
-        markers = [self._marker(t, "clear", 0, [], [], action=3)]
-        for ns, mask in (("kept", kept), ("rejected", ~kept)):
-            points: list[Any] = []
-            colours: list[Any] = []
-            for i in np.flatnonzero(mask):
-                traj = _thin(rollouts[i])
-                if traj.shape[0] < 2:
-                    continue
-                if ns == "kept":
-                    rgba = self._cmap((total[i] - lo) / (hi - lo) if hi > lo else 0.0)
-                else:
-                    rgba = (0.6, 0.6, 0.6, 0.35)
-                r, g, b, a = (float(v) for v in rgba)
-                colour = w.new("std_msgs/msg/ColorRGBA", r=r, g=g, b=b, a=a)
-                for p, q in itertools.pairwise(traj):
-                    points += [self._point(p), self._point(q)]
-                    colours += [colour, colour]
-            markers.append(self._marker(t, ns, 1, points, colours))
-        w.message(SAMPLES, t, "visualization_msgs/msg/MarkerArray", markers=markers)
-
-    def _point(self, pose: NDArray[np.float64]) -> Any:
-        return self.writer.new("geometry_msgs/msg/Point", x=float(pose[0]), y=float(pose[1]), z=0.0)
-
-    def _marker(
-        self, t: int, ns: str, ident: int, points: list[Any], colours: list[Any], action: int = 0
-    ) -> Any:
-        w = self.writer
-        sec, nsec = divmod(t, 1_000_000_000)
-        header = w.new(
-            "std_msgs/msg/Header",
-            stamp=w.new("builtin_interfaces/msg/Time", sec=sec, nanosec=nsec),
-            frame_id=self.odom_frame,
-        )
-        zero = w.new("builtin_interfaces/msg/Duration", sec=0, nanosec=0)
-        pose = w.new(
-            "geometry_msgs/msg/Pose",
-            position=w.new("geometry_msgs/msg/Point", x=0.0, y=0.0, z=0.0),
-            orientation=w.new("geometry_msgs/msg/Quaternion", x=0.0, y=0.0, z=0.0, w=1.0),
-        )
-        return w.new(
-            "visualization_msgs/msg/Marker",
-            header=header,
-            ns=ns,
-            id=ident,
-            type=5,  # LINE_LIST
-            action=action,
-            pose=pose,
-            scale=w.new("geometry_msgs/msg/Vector3", x=0.01, y=0.0, z=0.0),
-            color=w.new("std_msgs/msg/ColorRGBA", r=1.0, g=1.0, b=1.0, a=1.0),
-            lifetime=zero,
-            frame_locked=False,
-            points=points,
-            colors=colours,
-            texture_resource="",
-            texture=w.new(
-                "sensor_msgs/msg/CompressedImage",
-                header=header,
-                format="",
-                data=np.zeros(0, dtype=np.uint8),
-            ),
-            uv_coordinates=[],
-            text="",
-            mesh_resource="",
-            mesh_file=w.new(
-                "visualization_msgs/msg/MeshFile", filename="", data=np.zeros(0, dtype=np.uint8)
-            ),
-            mesh_use_embedded_materials=False,
         )
