@@ -150,12 +150,6 @@ class _ScanMover:
         )
 
 
-def _in_odom(rec: Recording, frame: str, poses: F64, t: int) -> F64:
-    if not frame or frame == rec.odom_frame:
-        return poses
-    return compose(rec.tf.lookup(rec.odom_frame, frame, t), poses)
-
-
 def odom_future(
     pose: F64, future: F64, window_m: float, spacing_m: float = 0.025, chunk: int = 256
 ) -> F64:
@@ -336,6 +330,7 @@ def _generate(
         plan_i = _latest_many(rec.plan.t, at) if rec.plan is not None else no_index
         goal_i = _latest_many(rec.goal.t, at) if rec.goal is not None and with_goal else no_index
         cmd_i = _nearest_many(rec.cmd.t, at, period) if rec.cmd is not None else no_index
+        moves = _Moves(rec, at if plan_time == "tick" else None)
         for b, t in enumerate(at.tolist()):
             i = odom_i[b]
             pose = o.stream.pose[i]
@@ -353,7 +348,7 @@ def _generate(
             pi = plan_i[b]
             if plan == "recorded" and rec.plan is not None and pi >= 0:
                 if plan_time == "tick" or plan_cache[0] != pi:
-                    plan_cache = (pi, _plan_at(rec, pi, t, plan_time))
+                    plan_cache = (pi, _plan_at(rec, moves, pi, b))
                 path = plan_cache[1]
             elif plan == "odom-future":
                 path = Path2D(odom_future(pose, o.stream.pose[i + 1 :], window), rec.odom_frame, t)
@@ -365,28 +360,55 @@ def _generate(
                 velocity=o.stream.twist[i].copy(),
                 scans=tuple(scans),
                 plan=path,
-                goal=_goal(rec, goal_i[b], t, plan_time),
+                goal=_goal(rec, moves, goal_i[b], b),
                 cmd=np.array(rec.cmd.stream.twist[ci], np.float64) if ci >= 0 and rec.cmd else None,
             )
 
 
-def _plan_at(rec: Recording, pi: int, t: int, plan_time: Literal["stamp", "tick"]) -> Path2D | None:
+@dataclass(slots=True)
+class _Moves:
+    """Moves plans and goals into odom: at the ticks ``at`` (a block of them), each frame's
+    transforms looked up for the whole block at once; without ``at``, at the message stamps."""
+
+    rec: Recording
+    at: I64 | None
+    _known: dict[str, tuple[F64, NDArray[np.bool_]]] = field(default_factory=dict)
+
+    def into_odom(self, frame: str, poses: F64, b: int, stamp: int) -> F64:
+        """``poses`` in ``frame`` moved into odom at tick ``b`` of the block (or at ``stamp``).
+
+        Raises:
+            TransformError: The transform is not known then.
+        """
+        rec = self.rec
+        if not frame or frame == rec.odom_frame:
+            return poses
+        if self.at is None:
+            return compose(rec.tf.lookup(rec.odom_frame, frame, stamp), poses)
+        if frame not in self._known:
+            self._known[frame] = rec.tf.lookup_many(rec.odom_frame, frame, self.at)
+        moved, ok = self._known[frame]
+        if not ok[b]:
+            rec.tf.lookup(rec.odom_frame, frame, int(self.at[b]))  # raises the reason
+        return compose(moved[b], poses)
+
+
+def _plan_at(rec: Recording, moves: _Moves, pi: int, b: int) -> Path2D | None:
     """Plan message ``pi`` moved into odom; None for an empty Path (move_base's "no plan")."""
     assert rec.plan is not None
     p = rec.plan.stream
     stamp = int(rec.plan.t[pi])
-    poses = _in_odom(rec, p.frame_ids[pi], p.poses[pi], stamp if plan_time == "stamp" else t)
+    poses = moves.into_odom(p.frame_ids[pi], p.poses[pi], b, stamp)
     return Path2D(poses, p.frame_ids[pi], stamp) if len(poses) else None
 
 
-def _goal(rec: Recording, gi: int, t: int, plan_time: Literal["stamp", "tick"]) -> F64 | None:
+def _goal(rec: Recording, moves: _Moves, gi: int, b: int) -> F64 | None:
     """Goal message ``gi`` in odom, or None (none yet, or its transform is not known then)."""
     if rec.goal is None or gi < 0:
         return None
     g = rec.goal.stream
-    when = int(rec.goal.t[gi]) if plan_time == "stamp" else t
     try:
-        moved = _in_odom(rec, g.frame_ids[gi], g.poses[gi], when)
+        moved = moves.into_odom(g.frame_ids[gi], g.poses[gi], b, int(rec.goal.t[gi]))
     except TransformError:
         return None
     return np.array(moved[0], np.float64)
