@@ -65,6 +65,7 @@ class Path2D:
     poses: F64
     source_frame: str
     time_ns: int
+
     def __post_init__(self) -> None:
         if self.poses.ndim != 2 or self.poses.shape[1] != 3 or self.poses.dtype != np.float64:
             msg = f"poses must be float64 (K, 3), got {self.poses.dtype} {self.poses.shape}"
