@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dwatune.planners.bfs import LazyGrids, _read_kernel
+from dwatune.planners.bfs import LazyGrids
 from tests.reference.grids import bfs
 
 pytestmark = pytest.mark.kernels
@@ -27,10 +27,7 @@ def _scene(rng: np.random.Generator) -> tuple[np.ndarray, list[np.ndarray]]:
 
 
 def _read(grids: LazyGrids, g: int, mx: int, my: int) -> float:
-    return float(
-        _read_kernel(grids.dist, grids.flags, grids.queue, grids.state, g, grids.width,
-                     grids.obstacle, mx, my)
-    )  # fmt: skip
+    return grids.value(g, mx, my)
 
 
 @settings(max_examples=60, deadline=None)
@@ -80,3 +77,5 @@ def test_complete_grids_read_as_given_and_bad_input() -> None:
         LazyGrids.search(np.zeros((2, 2), bool), [np.array([[2, 0]])])
     with pytest.raises(IndexError):
         grids.full(2)
+    with pytest.raises(IndexError):
+        grids.value(0, 3, 0)

@@ -117,8 +117,8 @@ def _read_kernel(
 class LazyGrids:
     """``G`` MapGrid searches over one costmap of ``size_y`` x ``size_x`` cells, run on demand.
 
-    Kernels read them with ``_read_kernel(grids.dist, grids.flags, grids.queue, grids.state,
-    g, grids.width, grids.obstacle, mx, my)``.
+    Kernels flag the cells they will read WANTED, run ``_advance_kernel`` with their number, then
+    read ``dist`` where MARKED (N + 1 elsewhere); :meth:`value` does that for one cell.
     """
 
     dist: F64
@@ -202,6 +202,16 @@ class LazyGrids:
             size_x,
             size_y,
         )
+
+    def value(self, g: int, mx: int, my: int) -> float:
+        """The value of cell ``(mx, my)`` in search ``g``, searching on as far as it needs."""
+        if not (0 <= g < self.dist.shape[0] and 0 <= mx < self.size_x and 0 <= my < self.size_y):
+            msg = f"cell ({mx}, {my}) of search {g}: not in {self.dist.shape[0]} x {self.shape}"
+            raise IndexError(msg)
+        return float(
+            _read_kernel(self.dist, self.flags, self.queue, self.state, g, self.width,
+                         self.obstacle, mx, my)
+        )  # fmt: skip
 
     def full(self, g: int) -> F64:
         """Search ``g`` run to its end, as MapGrid's grid ``(size_y, size_x)``."""

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.bfs import LazyGrids, _advance_kernel, _want_kernel
+from dwatune.planners.bfs import LazyGrids, _advance_kernel
 from dwatune.planners.dwa.generator import I64, Rollouts
 from dwatune.planners.footprint_cost import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
@@ -124,7 +124,7 @@ def map_grid_costs(
 
 
 @kernel
-def _want_cells_kernel(
+def _dwa_map_grids_kernel(
     dist: F64,
     flags: NDArray[np.uint8],
     queue: I64,
@@ -141,69 +141,30 @@ def _want_cells_kernel(
     offsets: I64,
     alive: NDArray[np.bool_],
     xshift: float,
-) -> None:
-    """Search each grid as far as every cell the four critics may read: all on-map poses of
-    the alive trajectories for path and goal, the shifted last pose for the other two."""
-    wanted = np.zeros(dist.shape[0], dtype=np.int64)
-    path, goal = flags[rows[2]], flags[rows[3]]
-    for i in range(alive.shape[0]):
-        if not alive[i] or offsets[i + 1] == offsets[i]:
-            continue
-        for p in range(offsets[i], offsets[i + 1]):
-            mx, my = _world_to_cell_kernel(
-                poses[p, 0], poses[p, 1], origin_x, origin_y, resolution, size_x, size_y
-            )
-            if mx >= 0:
-                c = (my + 1) * width + mx + 1
-                # bfs._want_kernel, written out: a call per pose would cost more than the flag
-                if not path[c] & 5:
-                    path[c] |= 4
-                    wanted[rows[2]] += 1
-                if not goal[c] & 5:
-                    goal[c] |= 4
-                    wanted[rows[3]] += 1
-        p = offsets[i + 1] - 1
-        px, py = poses[p, 0] + xshift * trig[p, 0], poses[p, 1] + xshift * trig[p, 1]
-        mx, my = _world_to_cell_kernel(px, py, origin_x, origin_y, resolution, size_x, size_y)
-        if mx >= 0:
-            c = (my + 1) * width + mx + 1
-            wanted[rows[0]] += _want_kernel(flags, rows[0], c)
-            wanted[rows[1]] += _want_kernel(flags, rows[1], c)
-    obstacle = float(size_x * size_y)
-    for g in range(dist.shape[0]):
-        if wanted[g]:
-            _advance_kernel(dist, flags, queue, state, g, width, obstacle, wanted[g])
-
-
-@kernel
-def _dwa_map_grids_kernel(
-    dist: F64,
-    flags: NDArray[np.uint8],
-    rows: I64,
-    width: int,
-    resolution: float,
-    origin_x: float,
-    origin_y: float,
-    size_x: int,
-    size_y: int,
-    poses: F64,
-    trig: F64,
-    offsets: I64,
-    alive: NDArray[np.bool_],
-    xshift: float,
     out: F64,
 ) -> None:
-    # _map_grid_kernel's four DWAPlanner critics in one walk: each pose's shifted and unshifted
-    # cells are computed once, the no-stop grids read at the last pose only; every cell read
-    # has been searched (_want_cells_kernel), an unmarked one is unreachable
+    # _map_grid_kernel's four DWAPlanner critics in one walk. First every cell they may read is
+    # found and flagged (all on-map poses for path and goal, the shifted last pose for the
+    # others, which the original reads only if no shifted pose is off the map), and each grid
+    # is searched as far as those (bfs.py); then the reads, with stop_on_failure for path/goal.
     obstacle = float(size_x * size_y)
     unreachable = obstacle + 1.0
     front, align, path, goal = rows[0], rows[1], rows[2], rows[3]
+    cells = np.empty(poses.shape[0], dtype=np.int64)
+    shifted = np.full(alive.shape[0], -1, dtype=np.int64)  # -1 off the map, -2 no poses
+    wanted = np.zeros(dist.shape[0], dtype=np.int64)
     for i in range(alive.shape[0]):
         if not alive[i]:
             continue
         first, last = offsets[i], offsets[i + 1]
-        shifted_ok = True
+        if last == first:
+            shifted[i] = -2
+            continue
+        for p in range(first, last):
+            mx, my = _world_to_cell_kernel(
+                poses[p, 0], poses[p, 1], origin_x, origin_y, resolution, size_x, size_y
+            )
+            cells[p] = -1 if mx < 0 else (my + 1) * width + mx + 1
         fx = fy = -1
         for p in range(first, last):
             px, py = poses[p, 0], poses[p, 1]
@@ -212,27 +173,43 @@ def _dwa_map_grids_kernel(
                 py = py + xshift * trig[p, 1]
             fx, fy = _world_to_cell_kernel(px, py, origin_x, origin_y, resolution, size_x, size_y)
             if fx < 0:
-                shifted_ok = False
                 break
-        if not shifted_ok:
+        if fx >= 0:
+            shifted[i] = (fy + 1) * width + fx + 1
+        for g, c in ((front, shifted[i]), (align, shifted[i])):
+            if c >= 0 and not flags[g, c] & 5:
+                flags[g, c] |= 4
+                wanted[g] += 1
+        for p in range(first, last):
+            c = cells[p]
+            if c < 0:
+                break
+            for g in (path, goal):
+                if not flags[g, c] & 5:
+                    flags[g, c] |= 4  # bfs.WANTED, written out: a call per cell costs more
+                    wanted[g] += 1
+    for g in range(dist.shape[0]):
+        if wanted[g]:
+            _advance_kernel(dist, flags, queue, state, g, width, obstacle, wanted[g])
+    for i in range(alive.shape[0]):
+        if not alive[i]:
+            continue
+        c = shifted[i]
+        if c == -1:
             out[i, 0] = out[i, 1] = OFF_MAP
-        elif last > first:
-            c = (fy + 1) * width + fx + 1
+        elif c == -2:
+            out[i, 0] = out[i, 1] = 0.0
+        else:
             out[i, 0] = dist[front, c] if flags[front, c] & 1 else unreachable
             out[i, 1] = dist[align, c] if flags[align, c] & 1 else unreachable
-        else:
-            out[i, 0] = out[i, 1] = 0.0
         path_cost = goal_cost = 0.0
         path_done = goal_done = False
-        for p in range(first, last):
-            mx, my = _world_to_cell_kernel(
-                poses[p, 0], poses[p, 1], origin_x, origin_y, resolution, size_x, size_y
-            )
-            if mx < 0:
+        for p in range(offsets[i], offsets[i + 1]):
+            c = cells[p]
+            if c < 0:
                 path_cost = path_cost if path_done else OFF_MAP
                 goal_cost = goal_cost if goal_done else OFF_MAP
                 break
-            c = (my + 1) * width + mx + 1
             if not path_done:
                 value = dist[path, c] if flags[path, c] & 1 else unreachable
                 if value == obstacle:
@@ -289,8 +266,7 @@ def dwa_map_grid_costs(
     )
     walk = (rollouts.poses, rollouts.trig, rollouts.offsets, np.ascontiguousarray(alive))
     fpd = float(forward_point_distance)
-    _want_cells_kernel(
-        grids.dist, grids.flags, grids.queue, grids.state, index, *geometry, *walk, fpd
+    _dwa_map_grids_kernel(
+        grids.dist, grids.flags, grids.queue, grids.state, index, *geometry, *walk, fpd, out
     )
-    _dwa_map_grids_kernel(grids.dist, grids.flags, index, *geometry, *walk, fpd, out)
     return out
