@@ -6,6 +6,7 @@ otherwise; poses are ``[x, y, yaw]`` and twists ``[vx, vy, omega]`` (the twist i
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import IntEnum, StrEnum
 from typing import Any
@@ -27,8 +28,7 @@ def _vector(name: str, value: F64, size: int = 3) -> None:
 class Scan:
     """One laser scan moved into the odom frame.
 
-    ``origin`` is the sensor's pose in odom at the scan's stamp; ``points`` are the returns
-    (finite ranges within ``[range_min, range_max]``) in odom, ``ranges`` the raw beams.
+    ``origin`` is the sensor's pose in odom at the scan's stamp, ``ranges`` the raw beams.
     """
 
     topic: str
@@ -40,16 +40,27 @@ class Scan:
     range_min: float
     range_max: float
     ranges: F32
-    points: F64
 
     def __post_init__(self) -> None:
         _vector("origin", self.origin)
         if self.ranges.ndim != 1:
             msg = f"ranges must be 1-D, got {self.ranges.shape}"
             raise ValueError(msg)
-        if self.points.ndim != 2 or self.points.shape[1] != 2:
-            msg = f"points must be (M, 2), got {self.points.shape}"
-            raise ValueError(msg)
+
+    @property
+    def points(self) -> F64:
+        """The returns (finite ranges within ``[range_min, range_max]``) in odom, (M, 2).
+
+        Computed on each call: the costmap works from the ranges, so a replay never needs it.
+        """
+        r = self.ranges
+        valid = np.isfinite(r) & (r >= self.range_min) & (r <= self.range_max)
+        angles = self.angles[valid]
+        hit = r[valid].astype(np.float64)
+        lx, ly = hit * np.cos(angles), hit * np.sin(angles)
+        x, y, yaw = (float(v) for v in self.origin)
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.column_stack([x + c * lx - s * ly, y + s * lx + c * ly]).reshape(-1, 2)
 
     @property
     def angles(self) -> F64:

@@ -24,7 +24,6 @@ def _scan(pose, ranges, angle_min=0.0, inc=math.pi / 2, range_max=10.0) -> Scan:
         range_min=0.05,
         range_max=range_max,
         ranges=np.asarray(ranges, dtype=np.float32),
-        points=np.zeros((0, 2)),
     )
 
 

@@ -26,7 +26,6 @@ def _scan(origin, ranges, angle_min=0.0, inc=math.pi / 2, range_min=0.1, range_m
         range_min=range_min,
         range_max=range_max,
         ranges=np.asarray(ranges, dtype=np.float32),
-        points=np.zeros((0, 2)),
     )
 
 

@@ -83,15 +83,13 @@ _SCAN_CHUNK = 256
 
 @dataclass(slots=True)
 class _ScanMover:
-    """Moves one scanner's scans into odom: sensor poses looked up a chunk of scans at a time,
-    beam directions computed once per scan geometry."""
+    """Moves one scanner's scans into odom: sensor poses looked up a chunk of scans at a time."""
 
     rec: Recording
     timed: Timed[ScanStream]
     _chunk: int = -1
     _origins: F64 = field(default_factory=lambda: np.zeros((0, 3)))
     _known: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
-    _beams: dict[tuple[float, float, int], tuple[F64, F64]] = field(default_factory=dict)
 
     def _poses(self, chunk: int) -> tuple[F64, NDArray[np.bool_]]:
         t = self.timed.t[chunk * _SCAN_CHUNK : (chunk + 1) * _SCAN_CHUNK]
@@ -124,29 +122,16 @@ class _ScanMover:
             self._chunk = chunk
         if not self._known[offset]:
             self.rec.tf.lookup(self.rec.odom_frame, s.frame_id, t)  # raises the reason
-        origin = self._origins[offset]
-        ranges = s.ranges[i]
-        key = (float(s.angle_min[i]), float(s.angle_increment[i]), ranges.shape[0])
-        if key not in self._beams:
-            angles = key[0] + key[1] * np.arange(key[2], dtype=np.float64)
-            self._beams[key] = (np.cos(angles), np.sin(angles))
-        cos, sin = self._beams[key]
-        valid = np.isfinite(ranges) & (ranges >= s.range_min[i]) & (ranges <= s.range_max[i])
-        r = ranges[valid].astype(np.float64)
-        c, sn = math.cos(origin[2]), math.sin(origin[2])
-        lx, ly = r * cos[valid], r * sin[valid]
-        points = np.column_stack([origin[0] + c * lx - sn * ly, origin[1] + sn * lx + c * ly])
         return Scan(
             topic=s.topic,
             frame_id=s.frame_id,
             time_ns=t,
-            origin=np.array(origin, np.float64),
-            angle_min=key[0],
-            angle_increment=key[1],
+            origin=np.array(self._origins[offset], np.float64),
+            angle_min=float(s.angle_min[i]),
+            angle_increment=float(s.angle_increment[i]),
             range_min=float(s.range_min[i]),
             range_max=float(s.range_max[i]),
-            ranges=ranges,
-            points=points.reshape(-1, 2),
+            ranges=s.ranges[i],
         )
 
 

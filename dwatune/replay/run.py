@@ -9,6 +9,7 @@ interrupted or failing replay keeps every finished tick.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import math
 import time
@@ -20,7 +21,6 @@ from typing import Any, Literal, Protocol
 import numpy as np
 
 from dwatune.costmap import LocalCostmap, RecordedCostmaps
-from dwatune.decisions import status_counts
 from dwatune.errors import RecordingError, UsageError
 from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile, resolve_profile
@@ -35,14 +35,12 @@ log = logging.getLogger(__name__)
 PlanChoice = Literal["recorded", "odom-future"]
 CostmapChoice = Literal["scans", "recorded"]
 
-# Statuses that mean the limits removed a sample before any rollout.
-_LIMITS = (SampleStatus.TOO_SLOW, SampleStatus.TOO_FAST, SampleStatus.NO_MOTION)
-_ILLEGAL = (
-    SampleStatus.COLLISION,
-    SampleStatus.OFF_MAP,
-    SampleStatus.NO_PATH,
-    SampleStatus.OSCILLATION,
-)
+# Statuses that mean the limits removed a sample before any rollout, and that a rollout was
+# illegal: each status's group (0 neither), to tally samples with one bincount.
+_GROUP = np.zeros(len(SampleStatus), dtype=np.intp)
+_GROUP[[SampleStatus.TOO_SLOW, SampleStatus.TOO_FAST, SampleStatus.NO_MOTION]] = 1
+_GROUP[[SampleStatus.COLLISION, SampleStatus.OFF_MAP, SampleStatus.NO_PATH]] = 2
+_GROUP[SampleStatus.OSCILLATION] = 2
 # Horizon (s) over which a command without a rollout (eband) is checked for collisions.
 COMMAND_HORIZON_S = 1.7
 
@@ -212,17 +210,19 @@ def _row(
     }
     samples = decision.samples
     if samples is not None:
-        counts = status_counts(samples)
-        limited = sum(counts[s.name.lower()] for s in _LIMITS)
-        illegal = sum(counts[s.name.lower()] for s in _ILLEGAL)
-        row["samples_tried"] = len(samples)
-        row["samples_within_limits"] = len(samples) - limited
-        row["samples_collision_free"] = len(samples) - limited - illegal
-        row["samples_kept"] = counts["kept"]
+        status = samples.status.astype(np.intp)
+        _, limited, illegal = np.bincount(_GROUP[status], minlength=3).tolist()
+        n = len(samples)
+        row["samples_tried"] = n
+        row["samples_within_limits"] = n - limited
+        row["samples_collision_free"] = n - limited - illegal
+        row["samples_kept"] = int(np.count_nonzero(status == SampleStatus.KEPT))
         chosen = samples.chosen
         row["best_total"] = samples.total[chosen] if chosen >= 0 else math.nan
-        for i, name in enumerate(samples.term_names):
-            row[f"term_{name}"] = samples.terms[chosen, i] if chosen >= 0 else math.nan
+        terms = (
+            samples.terms[chosen].tolist() if chosen >= 0 else [math.nan] * len(samples.term_names)
+        )
+        row.update(zip(_term_columns(samples.term_names), terms, strict=True))
         rollout = samples.chosen_rollout
     else:
         row.update(samples_tried=0, samples_within_limits=0, samples_collision_free=0)
@@ -245,6 +245,11 @@ def _row(
     row["costmap_ms"] = 1e3 * costmap_s
     row["plan_ms"] = 1e3 * plan_s
     return row
+
+
+@functools.lru_cache(maxsize=32)
+def _term_columns(names: tuple[str, ...]) -> tuple[str, ...]:
+    return tuple(f"term_{name}" for name in names)
 
 
 def prepare_replay(
