@@ -89,7 +89,8 @@ class Frame:
 
     ``pose`` and ``velocity`` come from the latest odometry at or before ``time_ns``; ``scans``
     has the latest scan of each scanner; ``cmd`` is the recorded command nearest in time within
-    one tick (None when there is none so close).
+    one tick (None when there is none so close); ``odom_ns`` is when that odometry was received
+    (None when not known), so ``time_ns - odom_ns`` is its age.
     """
 
     index: int
@@ -100,6 +101,7 @@ class Frame:
     plan: Path2D | None
     goal: F64 | None
     cmd: F64 | None
+    odom_ns: int | None = None
 
     def __post_init__(self) -> None:
         _vector("pose", self.pose)

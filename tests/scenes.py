@@ -60,8 +60,11 @@ def write_scene(
     duration_s: float = 3.0,
     map_odom: Callable[[float], tuple[float, float, float]] = lambda t: (0.0, 0.0, 0.0),
     rec_cmd: Callable[[int], tuple[float, float, float]] | None = None,
+    odom_gap: tuple[float, float] | None = None,
 ) -> Path:
     """Write the scene; odometry and commands at 20 Hz, scans at 10 Hz, the plan at 1 Hz.
+
+    ``odom_gap`` ``(start, end)`` s: no odometry message from ``start`` to before ``end``.
 
     The plan runs along odom y = 0 from x = -1 to x = 12 at 0.1 m spacing, written in map
     coordinates through ``map_odom`` at its stamp, so that in odom it is that straight line.
@@ -76,8 +79,9 @@ def write_scene(
             t = k / 20
             stamp = T0 + round(t * S)
             pose = (speed * t, 0.0, 0.0)
-            w.odometry("/odom", stamp, stamp_ns=stamp, frame_id="odom",
-                       child_frame_id="base_link", pose=pose, twist=(speed, 0.0, 0.0))  # fmt: skip
+            if odom_gap is None or not odom_gap[0] <= t < odom_gap[1]:
+                w.odometry("/odom", stamp, stamp_ns=stamp, frame_id="odom",
+                           child_frame_id="base_link", pose=pose, twist=(speed, 0, 0))  # fmt: skip
             w.tf(
                 "/tf",
                 stamp,

@@ -88,6 +88,19 @@ def test_plan_in_map_follows_the_moving_map_to_odom(tmp_path):
     assert checked == 61
 
 
+def test_an_odometry_gap_is_counted_and_its_ticks_keep_the_last_pose(tmp_path, caplog):
+    path = scenes.write_scene(tmp_path / "gap.mcap", speed=0.3, odom_gap=(1.0, 1.6))
+    result = run_replay([path], "dwa", [PROFILES["dwa"]])
+    ticks = result.ticks.set_index(result.ticks["time_s"].round(3))
+    # odometry at 0.95 s, then none until 1.6 s: ticks 1.20 ... 1.55 s are over 0.2 s old
+    assert ticks.loc[1.55, "odom_age_s"] == pytest.approx(0.6)
+    assert ticks.loc[1.55, "x"] == pytest.approx(0.3 * 0.95)
+    assert ticks.loc[1.6, "odom_age_s"] == 0.0
+    assert result.summary["stale_odometry_ticks"] == 8
+    assert result.summary["max_odometry_age_s"] == pytest.approx(0.6)
+    assert "8 ticks saw odometry older than 0.2 s" in caplog.text
+
+
 def test_agreement_by_hand():
     commanded = np.array([0.1, 0.2, 0.3, np.nan, 0.5])
     recorded = np.array([0.0, 0.2, 0.5, 0.4, np.nan])

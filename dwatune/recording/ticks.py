@@ -311,6 +311,7 @@ def _generate(
     for first in range(ticks.start, ticks.stop, _BLOCK):
         at = lo + period * np.arange(first, min(ticks.stop, first + _BLOCK), dtype=np.int64)
         odom_i = _latest_many(o.t, at)
+        odom_t = o.t[np.asarray(odom_i, dtype=np.intp)].tolist()
         scan_i = [_latest_many(m.timed.t, at) for m in movers]
         plan_i = _latest_many(rec.plan.t, at) if rec.plan is not None else no_index
         goal_i = _latest_many(rec.goal.t, at) if rec.goal is not None and with_goal else no_index
@@ -347,6 +348,7 @@ def _generate(
                 plan=path,
                 goal=_goal(rec, moves, goal_i[b], b),
                 cmd=np.array(rec.cmd.stream.twist[ci], np.float64) if ci >= 0 and rec.cmd else None,
+                odom_ns=odom_t[b],
             )
 
 

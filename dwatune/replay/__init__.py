@@ -10,6 +10,7 @@ From Python::
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +23,8 @@ from dwatune.replay.mosaic import ObstacleMosaic
 from dwatune.replay.results import build_manifest, read_run, write_run
 from dwatune.replay.run import Replay, ReplayOptions, TickResult, TickSink, prepare_replay
 from dwatune.replay.summary import summarize
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,7 +79,16 @@ def collect(
             raise
         stopped = str(err)
     table = pd.DataFrame(rows)
-    summary = summarize(table)
+    tolerance = replay.options.read.tf_tolerance_s
+    summary = summarize(table, stale_odometry_s=tolerance)
+    if summary.get("stale_odometry_ticks"):
+        log.warning(
+            "%s: %d ticks saw odometry older than %g s (up to %.3f s): each used the last pose",
+            replay.recording.name,
+            summary["stale_odometry_ticks"],
+            tolerance,
+            summary["max_odometry_age_s"],
+        )
     summary["planner"] = replay.planner_name
     summary["recording"] = replay.recording.name
     summary["stopped"] = stopped

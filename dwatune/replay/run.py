@@ -207,6 +207,7 @@ def _row(
         "status": decision.status.value,
         "mode": decision.mode,
         "has_plan": frame.plan is not None,
+        "odom_age_s": math.nan if frame.odom_ns is None else (frame.time_ns - frame.odom_ns) / 1e9,
     }
     samples = decision.samples
     if samples is not None:

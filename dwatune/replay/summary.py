@@ -34,8 +34,12 @@ def agreement(commanded: np.ndarray, recorded: np.ndarray) -> dict[str, Any]:
     return {"ticks": n, "rmse": rmse, "pearson": pearson}
 
 
-def summarize(ticks: pd.DataFrame) -> dict[str, Any]:
-    """Return the summary of a replay's per-tick table (see product.md section 5)."""
+def summarize(ticks: pd.DataFrame, stale_odometry_s: float = 0.2) -> dict[str, Any]:
+    """Return the summary of a replay's per-tick table (see product.md section 5).
+
+    Ticks whose odometry is older than ``stale_odometry_s`` are counted: their pose is the last
+    one received, as move_base would keep it, but a gap that long is worth knowing about.
+    """
     n = len(ticks)
     out: dict[str, Any] = {"ticks": n}
     if n == 0:
@@ -50,6 +54,10 @@ def summarize(ticks: pd.DataFrame) -> dict[str, Any]:
     finite = clear[np.isfinite(clear)]
     out["min_clearance_m"] = _f(finite.min()) if finite.size else None
     out["span_s"] = [_f(ticks["time_s"].iloc[0]), _f(ticks["time_s"].iloc[-1])]
+    if "odom_age_s" in ticks:
+        age = ticks["odom_age_s"].to_numpy(dtype=float)
+        out["stale_odometry_ticks"] = int((age > stale_odometry_s).sum())
+        out["max_odometry_age_s"] = _f(np.nanmax(age)) if np.isfinite(age).any() else None
     commands: dict[str, Any] = {}
     agree: dict[str, Any] = {}
     for axis in AXES:
