@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.ndimage import distance_transform_edt
 
 from dwatune.footprint import Footprint
 from dwatune.replay.clearance import ObstacleDistance, outline_points
@@ -41,3 +42,22 @@ def test_kernel_matches_reference(seed, n):
     got = d.along(SQUARE, poses)
     want = ref.along(d.metres, 0.1, -1.0, -0.5, outline_points(SQUARE, 0.025), poses)
     assert got == want or (math.isnan(got) and math.isnan(want))
+
+
+@pytest.mark.kernels
+@settings(max_examples=80, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    shape=st.tuples(st.integers(1, 30), st.integers(1, 30)),
+    density=st.sampled_from([0.0, 0.002, 0.02, 0.2, 0.9, 1.0]),
+)
+def test_distance_grid_is_scipys_exact_transform(seed, shape, density):
+    rng = np.random.default_rng(seed)
+    data = rng.choice(np.array([0, 100, 253, 255], np.uint8), shape)
+    data[rng.random(shape) < density] = 254
+    got = ObstacleDistance(Costmap(data, 0.05, 0.0, 0.0)).metres
+    if not (data == 254).any():
+        assert np.isinf(got).all()
+    else:
+        want = distance_transform_edt(data != 254) * 0.05
+        np.testing.assert_array_equal(got, want)

@@ -13,11 +13,10 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import distance_transform_edt
 
 from dwatune._jit import kernel
 from dwatune.footprint import Footprint
-from dwatune.types import Cost, Costmap
+from dwatune.types import Costmap
 
 F64 = NDArray[np.float64]
 
@@ -46,18 +45,15 @@ def _outline(vertices: bytes, n: int, spacing: float) -> F64:
 class ObstacleDistance:
     """The distance (m) from every cell of one costmap to its nearest lethal cell.
 
-    Computed once per costmap (an exact Euclidean distance transform, scipy's) and looked up for
-    every trajectory planned on it. With no lethal cell every distance is +inf.
+    Computed once per costmap (an exact Euclidean distance transform: the same values as scipy's
+    ``distance_transform_edt``, which the tests compare it with) and looked up for every
+    trajectory planned on it. With no lethal cell every distance is +inf.
     """
 
     def __init__(self, costmap: Costmap) -> None:
         self.costmap = costmap
-        free = costmap.data != Cost.LETHAL
-        if free.all():
-            self.metres: F64 = np.full(free.shape, np.inf)
-        else:
-            self.metres = np.asarray(distance_transform_edt(free), dtype=np.float64)
-            self.metres *= costmap.resolution
+        self.metres: F64 = np.empty(costmap.data.shape)
+        _distance_kernel(costmap.data, costmap.resolution, self.metres)
 
     def along(self, footprint: Footprint, poses: F64) -> float:
         """Return the clearance of ``footprint`` over ``poses`` (T, 3); +inf with no lethal
@@ -71,6 +67,65 @@ class ObstacleDistance:
         return float(
             _clearance_kernel(self.metres, cm.resolution, cm.origin_x, cm.origin_y, pts, p)
         )
+
+
+@kernel
+def _distance_kernel(data: NDArray[np.uint8], res: float, out: F64) -> None:
+    """``out`` = ``res`` x the Euclidean distance (cells) from each cell to the nearest lethal
+    one, +inf if there is none: Felzenszwalb and Huttenlocher's two passes, exact, whose squared
+    distances are integers, so the square root is the one scipy's transform takes."""
+    size_y, size_x = data.shape
+    far = size_x + size_y + 1  # farther than any cell: "no lethal cell in this column"
+    # per column, the distance to the nearest lethal cell above or below (row by row, in order)
+    column = np.empty((size_y, size_x), dtype=np.int64)
+    seen = np.full(size_x, -far, dtype=np.int64)
+    lethal = False
+    for y in range(size_y):
+        for x in range(size_x):
+            if data[y, x] == 254:
+                seen[x] = y
+                lethal = True
+            column[y, x] = y - seen[x] if seen[x] > -far else far
+    seen[:] = -1
+    for y in range(size_y - 1, -1, -1):
+        for x in range(size_x):
+            if data[y, x] == 254:
+                seen[x] = y
+            if seen[x] >= 0 and seen[x] - y < column[y, x]:
+                column[y, x] = seen[x] - y
+    if not lethal:
+        out[:] = np.inf
+        return
+    # per row, the lower envelope of the parabolas (x - q)^2 + g(q)^2 over columns q with g < far
+    where = np.empty(size_x, dtype=np.int64)
+    start = np.empty(size_x + 1, dtype=np.float64)
+    height = np.empty(size_x, dtype=np.float64)
+    for y in range(size_y):
+        k = -1
+        s = -np.inf
+        for q in range(size_x):
+            g = column[y, q]
+            if g >= far:
+                continue
+            fq = float(g * g + q * q)
+            while k >= 0:
+                p = where[k]
+                s = (fq - height[k]) / (2.0 * (q - p))
+                if s > start[k]:
+                    break
+                k -= 1
+            k += 1
+            where[k] = q
+            height[k] = fq
+            start[k] = -np.inf if k == 0 else s
+            start[k + 1] = np.inf
+        j = 0
+        for x in range(size_x):
+            while start[j + 1] < x:
+                j += 1
+            p = where[j]
+            d = x - p
+            out[y, x] = res * math.sqrt(height[j] - p * p + d * d)
 
 
 @kernel
