@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dwatune.errors import TransformError
-from dwatune.recording.tf import Edge, TfBuffer
+from dwatune.recording.tf import Edge, TfBuffer, TfRows
 from tests.reference import se2
 
 S = 1_000_000_000
@@ -80,15 +80,29 @@ def test_static_default_fills_missing_frame_only():
     assert np.allclose(laser[:2], [0.3, 0.0])  # recorded transform wins over the default
 
 
+def rows(times, parent, child, poses, static=False):
+    """One block of rows from frame names."""
+    frames = tuple(dict.fromkeys([*parent, *child]))
+    code = {f: i for i, f in enumerate(frames)}
+    return TfRows(
+        frames,
+        np.asarray(times, np.int64),
+        np.asarray([code[f] for f in parent], np.int32),
+        np.asarray([code[f] for f in child], np.int32),
+        np.asarray(poses, float).reshape(-1, 3),
+        static,
+    )
+
+
 def test_from_rows_keeps_most_frequent_parent_and_sorts():
     times = np.array([3, 1, 2, 5], np.int64) * S
-    buf = TfBuffer.from_rows(
+    block = rows(
         times,
         ["odom", "odom", "odom", "other"],
         ["base", "base", "base", "base"],
-        np.array([[3, 0, 0], [1, 0, 0], [2, 0, 0], [9, 9, 9]], float),
-        [False] * 4,
+        [[3, 0, 0], [1, 0, 0], [2, 0, 0], [9, 9, 9]],
     )
+    buf = TfBuffer.from_rows([block])
     assert buf.parents == {"base": "odom"}
     assert np.allclose(buf.lookup("odom", "base", int(1.5 * S))[:2], [1.5, 0])
 
@@ -130,12 +144,8 @@ def test_lookup_many_matches_scalar_lookup(times):
 
 
 def test_transform_on_both_tf_and_tf_static_stays_static():
-    buf = TfBuffer.from_rows(
-        np.array([0, S, 2 * S, 0], np.int64),
-        ["base_link"] * 4,
-        ["laser"] * 4,
-        np.array([[0.3, 0, 0]] * 4, float),
-        [False, False, False, True],
-    )
+    dynamic = rows([0, S, 2 * S], ["base_link"] * 3, ["laser"] * 3, [[0.3, 0, 0]] * 3)
+    static = rows([0], ["base_link"], ["laser"], [[0.3, 0, 0]], static=True)
+    buf = TfBuffer.from_rows([dynamic, static])
     assert buf.edges[0].static
     assert np.allclose(buf.lookup("base_link", "laser", 100 * S), [0.3, 0, 0])

@@ -26,14 +26,22 @@ log = logging.getLogger(__name__)
 ClockKind = Literal["header", "receive"]
 SAME_BASE_NS = 5_000_000_000
 _KNOTS = 500
+# Rows per step of the element-wise work: its temporaries stay small however long the recording.
+_CHUNK = 1 << 14
 
 
 def median_ns(values: I64) -> int:
     """The median of nanosecond values, exact in integers (float64 would lose the nanoseconds
     of offsets that span decades)."""
-    ordered = np.sort(values)
-    n = ordered.shape[0]
-    lo, hi = int(ordered[(n - 1) // 2]), int(ordered[n // 2])
+    return _median_in_place(values.copy())
+
+
+def _median_in_place(values: I64) -> int:
+    """:func:`median_ns` of ``values``, which it reorders."""
+    n = values.shape[0]
+    mid = sorted({(n - 1) // 2, n // 2})
+    values.partition(mid)
+    lo, hi = int(values[mid[0]]), int(values[mid[-1]])
     return lo + (hi - lo) // 2
 
 
@@ -61,39 +69,67 @@ class Clock:
         if self.knots_receive.shape[0] < 2:
             return np.full(receive.shape, self.offset_ns, np.int64)
         r0 = self.knots_receive[0]
-        extra = np.interp(
-            (receive - r0).astype(np.float64),
-            (self.knots_receive - r0).astype(np.float64),
-            self.knots_offset,
-        )
-        return np.asarray(self.offset_ns + np.rint(extra).astype(np.int64), np.int64)
+        knots = (self.knots_receive - r0).astype(np.float64)
+        flat = receive.reshape(-1)
+        out = np.empty(flat.shape, np.int64)
+        for at in range(0, flat.shape[0], _CHUNK):
+            part = slice(at, at + _CHUNK)
+            extra = np.interp((flat[part] - r0).astype(np.float64), knots, self.knots_offset)
+            out[part] = self.offset_ns + np.rint(extra).astype(np.int64)
+        return out.reshape(receive.shape)
 
     def moved(self, receive: I64) -> I64:
         """Receive times placed on this clock, as an unstamped message's would be."""
         if self.kind == "receive":
             return receive.copy()
-        return receive + self.offset_at(receive)
+        out = self.offset_at(receive)
+        out += receive
+        return out
 
     def times(self, topic: str, receive: I64, stamp: I64) -> I64:
         """Times on this clock of ``topic``'s messages with these receive times and stamps."""
         if self.kind == "receive":
             return receive.copy()
-        moved = self.moved(receive)
-        if topic in self.foreign:
-            return moved
-        return np.where(stamp > 0, stamp, moved).astype(np.int64)
+        out = self.moved(receive)
+        if topic not in self.foreign:
+            np.copyto(out, stamp, where=stamp > 0)
+        return out
 
 
 def _knots(receive: I64, stamp: I64, base: int) -> tuple[I64, F64]:
     """Block medians of the offset along receive time: robust to latency jitter, and a few
     hundred points however long the recording."""
-    order = np.argsort(receive, kind="stable")
-    r, d = receive[order], (stamp[order] - receive[order] - base).astype(np.float64)
-    size = max(1, r.shape[0] // _KNOTS)
-    blocks = range(0, r.shape[0], size)
-    knots_r = np.asarray([median_ns(r[i : i + size]) for i in blocks], np.int64)
-    knots_d = np.asarray([float(np.median(d[i : i + size])) for i in blocks])
-    return knots_r, knots_d
+    if not np.all(receive[:-1] <= receive[1:]):
+        order = np.argsort(receive, kind="stable")
+        receive, stamp = receive[order], stamp[order]
+    size = max(1, receive.shape[0] // _KNOTS)
+    knots_r, knots_d = [], []
+    for i in range(0, receive.shape[0], size):
+        r, s = receive[i : i + size], stamp[i : i + size]
+        knots_r.append(median_ns(r))
+        knots_d.append(float(np.median((s - r - base).astype(np.float64))))
+    return np.asarray(knots_r, np.int64), np.asarray(knots_d)
+
+
+def _stamped(receive: I64, stamp: I64) -> tuple[I64, I64]:
+    """The receive times and stamps of the stamped messages (views where all are)."""
+    mask = stamp > 0
+    return (receive, stamp) if mask.all() else (receive[mask], stamp[mask])
+
+
+def _offset(receive: I64, stamp: I64) -> int:
+    """Median of stamp minus receive time."""
+    return _median_in_place(stamp - receive)
+
+
+def _off_base(clock: Clock, receive: I64, stamp: I64) -> int:
+    """Median distance of the stamps from the reference's time base at their receive times."""
+    away = np.empty(receive.shape, np.int64)
+    for at in range(0, receive.shape[0], _CHUNK):
+        part = slice(at, at + _CHUNK)
+        r = receive[part]
+        away[part] = np.abs(stamp[part] - r - clock.offset_at(r))
+    return _median_in_place(away)
 
 
 def measure_clock(
@@ -110,16 +146,18 @@ def measure_clock(
     if kind not in ("header", "receive"):
         msg = f"unknown clock {kind!r}; expected 'header' or 'receive'"
         raise RecordingError(msg)
-    stamped = {t: (r[s > 0], s[s > 0]) for t, (r, s) in samples.items() if np.any(s > 0)}
-    offsets = {t: median_ns(s - r) for t, (r, s) in stamped.items()}
-    reference = next((t for t in preference if t in stamped), None)
+    # Topic by topic, so that only one topic's stamped rows are ever copied at a time.
+    counts = {t: int(np.count_nonzero(s > 0)) for t, (_, s) in samples.items()}
+    stamped = [t for t in samples if counts[t]]
+    offsets = {t: _offset(*_stamped(*samples[t])) for t in stamped}
+    reference = next((t for t in preference if t in offsets), None)
     if reference is None and stamped:
-        reference = max(stamped, key=lambda t: stamped[t][0].shape[0])
+        reference = max(stamped, key=lambda t: counts[t])
     clock_kind: ClockKind = "header" if kind == "header" else "receive"
     if reference is None:
         return Clock(clock_kind, None, 0)
     base = offsets[reference]
-    knots_r, knots_d = _knots(*stamped[reference], base)
+    knots_r, knots_d = _knots(*_stamped(*samples[reference]), base)
     clock = Clock(
         clock_kind,
         reference,
@@ -130,8 +168,8 @@ def measure_clock(
         knots_offset=knots_d,
     )
     foreign = set()
-    for topic, (r, s) in stamped.items():
-        if median_ns(np.abs(s - r - clock.offset_at(r))) > SAME_BASE_NS:
+    for topic in stamped:
+        if _off_base(clock, *_stamped(*samples[topic])) > SAME_BASE_NS:
             foreign.add(topic)
             log.info("%s: stamps not on %s's time base; placed by receive time", topic, reference)
     return Clock(

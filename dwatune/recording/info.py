@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
@@ -86,7 +87,8 @@ def describe(
     """
     with open_source([Path(p) for p in paths], distro=distro) as src:
         roles = assign_roles(src.topics, overrides, recording=src.name)
-        receive: dict[str, list[int]] = {t: [] for t in src.topics}
+        # Typed buffers: no Python int per message, however long the recording.
+        receive: dict[str, array[int]] = {t: array("q") for t in src.topics}
         samples: dict[str, list[Any]] = {t: [] for t in src.topics}
         failed: dict[str, str] = {}
         frames: dict[tuple[str, str], list[int]] = {}
@@ -166,7 +168,7 @@ def _header_stats(samples: list[Any]) -> tuple[str | None, tuple[I64, I64]]:
 def _summary(
     src: Source,
     roles: Roles,
-    receive: dict[str, list[int]],
+    receive: dict[str, array[int]],
     samples: dict[str, list[Any]],
     failed: dict[str, str],
     frame_counts: dict[tuple[str, str], list[int]],
@@ -186,7 +188,7 @@ def _summary(
     clock = measure_clock("header", stamped, roles.clock_preference())
     topics = []
     for name, meta in sorted(src.topics.items()):
-        times = np.asarray(receive[name], np.int64)
+        times = np.frombuffer(receive[name], np.int64)
         span = (times[-1] - times[0]) / 1e9 if times.size > 1 else 0.0
         frame = stats[name][0]
         offset = clock.topic_offsets_ns.get(name)

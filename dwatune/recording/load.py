@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any, Generic, Literal, TypeVar
 
 import numpy as np
+from numpy.typing import NDArray
 
 from dwatune.errors import RecordingError, UsageError
 from dwatune.recording.clock import Clock, measure_clock
@@ -32,7 +33,7 @@ from dwatune.recording.streams import (
     frame_name,
     grid_message,
 )
-from dwatune.recording.tf import TfBuffer
+from dwatune.recording.tf import TfBuffer, TfRows
 from dwatune.types import Frame
 
 log = logging.getLogger(__name__)
@@ -166,10 +167,10 @@ class Recording:
 
 
 def _sorted(stream: S, t: I64) -> Timed[S]:
-    """``stream`` with every per-message field reordered by ``t``."""
-    order = np.argsort(t, kind="stable")
-    if np.all(order == np.arange(order.shape[0])):
+    """``stream`` with every per-message field reordered by ``t`` (stable)."""
+    if np.all(t[:-1] <= t[1:]):
         return Timed(stream, t)
+    order = np.argsort(t, kind="stable")
     changes: dict[str, Any] = {}
     n = t.shape[0]
     for f in dataclasses.fields(stream):  # type: ignore[arg-type]
@@ -249,18 +250,53 @@ def _read_sliced(
 
 
 def _concat(parts: list[S]) -> S:
-    """One stream of the messages of ``parts`` (streams of one topic, in receive order)."""
+    """One stream of the messages of ``parts`` (streams of one topic, in receive order).
+
+    Empties ``parts``: each part's arrays are let go once copied, so that a concatenation
+    needs the memory of its result and of one part, not of both in full.
+    """
     if len(parts) == 1:
-        return parts[0]
+        return parts.pop()
     first = next((p for p in parts if p.receive.shape[0]), parts[0])  # type: ignore[attr-defined]
     changes: dict[str, Any] = {}
-    for f in dataclasses.fields(first):  # type: ignore[arg-type]
-        values = [getattr(p, f.name) for p in parts]
+    remaps = None
+    if isinstance(first, TfStream):
+        changes["frames"], remaps = _merged_frames(parts)  # type: ignore[arg-type]
+    columns = {
+        f.name: [getattr(p, f.name) for p in parts]
+        for f in dataclasses.fields(first)  # type: ignore[arg-type]
+        if f.name not in changes
+    }
+    parts.clear()
+    for name, values in columns.items():
         if isinstance(values[0], np.ndarray):
-            changes[f.name] = np.concatenate(values)
+            codes_of = remaps if name in ("parent", "child") else None
+            changes[name] = _fill(values, codes_of)
         elif isinstance(values[0], tuple):
-            changes[f.name] = tuple(x for v in values for x in v)
+            changes[name] = tuple(x for v in values for x in v)
     return dataclasses.replace(first, **changes)  # type: ignore[type-var]
+
+
+def _merged_frames(parts: list[TfStream]) -> tuple[tuple[str, ...], list[NDArray[np.int32]]]:
+    """One table of the frames of ``parts``, and each part's codes to that table's."""
+    table: dict[str, int] = {}
+    remaps = [
+        np.asarray([table.setdefault(f, len(table)) for f in p.frames], np.int32) for p in parts
+    ]
+    return tuple(table), remaps
+
+
+def _fill(values: list[Any], remaps: list[NDArray[np.int32]] | None) -> NDArray[Any]:
+    """``np.concatenate(values)`` (codes of part ``k`` through ``remaps[k]``), with each of
+    ``values`` dropped from the list once copied."""
+    out = np.empty((sum(v.shape[0] for v in values), *values[0].shape[1:]), np.result_type(*values))
+    at = 0
+    for k, v in enumerate(values):
+        n = v.shape[0]
+        out[at : at + n] = v if remaps is None else remaps[k][v]
+        values[k] = None
+        at += n
+    return out
 
 
 def _read(
@@ -320,7 +356,7 @@ class _ScanGeometry(ScanBuilder):
         if not self.ranges:
             self.frame_id = frame_name(frame_id)
         self.times.add(receive, stamp)
-        self.scalars.append((angle_min, angle_increment, range_min, range_max))
+        self.scalars.extend((angle_min, angle_increment, range_min, range_max))
         self.ranges.append(_NO_BEAMS)
 
 
@@ -371,6 +407,7 @@ def _assemble(
     name = paths[0].name
     samples = {t: (s.receive, s.stamp) for t, s in streams.items() if t != roles.tf_static}
     clock = measure_clock(opts.clock, samples, roles.clock_preference())
+    del samples
 
     def timed(topic: str | None) -> Timed[Any] | None:
         if topic is None or topic not in streams:
@@ -389,8 +426,9 @@ def _assemble(
                 raise RecordingError(msg)
     if cmd := streams.get(roles.cmd or ""):
         _check_finite(name, cmd.topic, cmd.twist, "twist")
-    tfs = {t: streams[t] for t in (roles.tf, roles.tf_static) if t}
-    tf = _tf_buffer(tfs, clock, opts, odom)
+    tf = _tf_buffer(
+        {t: streams.pop(t) for t in (roles.tf, roles.tf_static) if t}, clock, opts, odom
+    )
     if "scans" not in opts.topics:
         frames = {t: streams[t].frame_id for t in roles.scans if streams[t].receive.size}
         roles = dataclasses.replace(roles, scans=one_topic_per_frame(roles.scans, frames))
@@ -426,42 +464,45 @@ def _check_finite(name: str, topic: str, values: np.ndarray[Any, Any], what: str
 
 
 def _tf_buffer(
-    tf_streams: Mapping[str, TfStream],
+    tf_streams: dict[str, TfStream],
     clock: Clock,
     opts: ReadOptions,
     odom: Timed[OdomStream] | None,
 ) -> TfBuffer:
-    """The tf tree on the replay's clock, with the odometry as ``odom -> base`` if tf lacks it."""
-    tfs = list(tf_streams.values())
-    times = [clock.times(topic, s.receive, s.stamp) for topic, s in tf_streams.items()]
-    parent = [p for s in tfs for p in s.parent]
-    child = [c for s in tfs for c in s.child]
-    static = [s.static for s in tfs for _ in s.child]
-    poses = [s.pose for s in tfs]
+    """The tf tree on the replay's clock, with the odometry as ``odom -> base`` if tf lacks it.
+
+    Empties ``tf_streams``: a stream's times are let go once they are on the replay's clock.
+    """
+    blocks: list[TfRows] = []
+    children: set[str] = set()
+    dropped = 0
+    for topic in list(tf_streams):
+        s = tf_streams.pop(topic)
+        children.update(s.frames[c] for c in np.flatnonzero(np.bincount(s.child)))
+        block = TfRows(
+            s.frames, clock.times(topic, s.receive, s.stamp), s.parent, s.child, s.pose, s.static
+        )
+        del s
+        finite = np.isfinite(block.poses).all(axis=1)
+        if not finite.all():
+            dropped += int((~finite).sum())
+            block = TfRows(
+                block.frames,
+                block.times[finite],
+                block.parent[finite],
+                block.child[finite],
+                block.poses[finite],
+                block.static,
+            )
+        blocks.append(block)
+    if dropped:
+        # tf2 rejects NaN transforms (TF_NAN_INPUT) and keeps the rest; so does this buffer
+        log.warning("tf: %d transforms with NaN or inf values ignored", dropped)
     if odom is not None:
         o = odom.stream
         frame, base = o.frame_id or "odom", o.child_frame_id or "base_link"
-        if base not in child:
-            times.append(odom.t)
-            parent += [frame] * len(odom.t)
-            child += [base] * len(odom.t)
-            static += [False] * len(odom.t)
-            poses.append(o.pose)
+        if base not in children:
+            codes = np.zeros(odom.t.shape[0], np.int32)
+            blocks.append(TfRows((frame, base), odom.t, codes, codes + 1, o.pose, static=False))
     tolerance = int(opts.tf_tolerance_s * 1e9)
-    if not parent:
-        return TfBuffer([], tolerance_ns=tolerance).with_defaults(opts.static_tf)
-    all_poses = np.concatenate(poses)
-    finite = np.isfinite(all_poses).all(axis=1)
-    if not finite.all():
-        # tf2 rejects NaN transforms (TF_NAN_INPUT) and keeps the rest; so does this buffer
-        log.warning("tf: %d transforms with NaN or inf values ignored", int((~finite).sum()))
-    keep = np.flatnonzero(finite)
-    buffer = TfBuffer.from_rows(
-        np.concatenate(times)[keep],
-        [parent[i] for i in keep],
-        [child[i] for i in keep],
-        all_poses[keep],
-        [static[i] for i in keep],
-        tolerance_ns=tolerance,
-    )
-    return buffer.with_defaults(opts.static_tf)
+    return TfBuffer.from_rows(blocks, tolerance_ns=tolerance).with_defaults(opts.static_tf)

@@ -3,11 +3,15 @@
 Each ``*Stream`` is frozen and keeps one row per message, sorted by receive time, with both the
 receive time and the header stamp (0 where the message has none or it is unset). The clock that
 turns them into one time line is applied later (:mod:`dwatune.recording.clock`), so the same
-streams serve either clock. The ``_Builder`` classes accumulate rows from decoded messages.
+streams serve either clock. The ``_Builder`` classes accumulate rows from decoded messages in
+typed ``array.array`` buffers: a read makes no Python object per message or transform but the
+arrays a message brings (a scan's beams, a path's poses); frames of transforms are small
+integer codes into a table of names.
 """
 
 from __future__ import annotations
 
+from array import array
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -20,6 +24,7 @@ from dwatune.geometry import yaw_from_quaternion
 I64 = NDArray[np.int64]
 F64 = NDArray[np.float64]
 F32 = NDArray[np.float32]
+I32 = NDArray[np.int32]
 
 
 def stamp_ns(header: Any) -> int:
@@ -133,21 +138,32 @@ class TwistStream:
 
 @dataclass(frozen=True, slots=True)
 class TfStream:
-    """Every transform of ``/tf`` or ``/tf_static``, one row per transform (not per message)."""
+    """Every transform of ``/tf`` or ``/tf_static``, one row per transform (not per message).
+
+    Row ``i`` is the pose of frame ``frames[child[i]]`` in frame ``frames[parent[i]]``.
+    """
 
     static: bool
     receive: I64
     stamp: I64
-    parent: tuple[str, ...]
-    child: tuple[str, ...]
+    frames: tuple[str, ...]
+    """The frame names the codes in ``parent`` and ``child`` stand for."""
+    parent: I32
+    child: I32
     pose: F64  # (N, 3)
 
     def __post_init__(self) -> None:
         _check_times(self.receive, self.stamp)
         n = self.receive.shape[0]
-        if len(self.parent) != n or len(self.child) != n or self.pose.shape != (n, 3):
+        if self.parent.shape != (n,) or self.child.shape != (n,) or self.pose.shape != (n, 3):
             msg = f"parent, child and pose must hold {n} transforms"
             raise ValueError(msg)
+        for codes in (self.parent, self.child):
+            if n and not (
+                codes.dtype == np.int32 and 0 <= codes.min() <= codes.max() < len(self.frames)
+            ):
+                msg = f"frame codes must be int32 indices into the {len(self.frames)} frames"
+                raise ValueError(msg)
 
 
 @dataclass(frozen=True, slots=True)
@@ -175,17 +191,49 @@ def _to_xyyaw(xyq: F64) -> F64:
     return np.column_stack([xyq[:, 0], xyq[:, 1], yaw]).reshape(-1, 3)
 
 
+def _ints() -> array[int]:
+    return array("q")
+
+
+def _floats() -> array[float]:
+    return array("d")
+
+
+def _copy(values: array[Any], dtype: type[np.generic]) -> NDArray[Any]:
+    """The values of a typed buffer as a numpy array of their own (the buffer stays free)."""
+    return np.frombuffer(values, dtype).copy()
+
+
 @dataclass(slots=True)
 class _Times:
-    receive: list[int] = field(default_factory=list)
-    stamp: list[int] = field(default_factory=list)
+    receive: array[int] = field(default_factory=_ints)
+    stamp: array[int] = field(default_factory=_ints)
 
     def add(self, receive: int, stamp: int) -> None:
         self.receive.append(receive)
         self.stamp.append(stamp)
 
     def arrays(self) -> tuple[I64, I64]:
-        return np.asarray(self.receive, np.int64), np.asarray(self.stamp, np.int64)
+        return _copy(self.receive, np.int64), _copy(self.stamp, np.int64)
+
+
+@dataclass(slots=True)
+class _Names:
+    """Frame names as given (``/odom``) to their normalised form (``odom``) and its code."""
+
+    codes: dict[str, int] = field(default_factory=dict)
+    names: dict[str, int] = field(default_factory=dict)
+
+    def code(self, frame_id: str) -> int:
+        """The code of ``frame_id``'s normalised name (the next free code for a new name)."""
+        code = self.codes.get(frame_id)
+        if code is None:
+            name = frame_name(frame_id)
+            code = self.codes[frame_id] = self.names.setdefault(name, len(self.names))
+        return code
+
+    def table(self) -> tuple[str, ...]:
+        return tuple(self.names)
 
 
 @dataclass(slots=True)
@@ -194,7 +242,7 @@ class OdomBuilder:
 
     topic: str
     times: _Times = field(default_factory=_Times)
-    rows: list[Any] = field(default_factory=list)
+    rows: array[float] = field(default_factory=_floats)
     frames: tuple[str, str] = ("", "")
 
     def add(self, receive: int, msg: Any) -> None:
@@ -216,11 +264,12 @@ class OdomBuilder:
         if not self.rows:
             self.frames = (frame_name(frame_id), frame_name(child))
         self.times.add(receive, stamp)
-        self.rows.append((*xyq, *twist))
+        self.rows.extend(xyq)
+        self.rows.extend(twist)
 
     def build(self) -> OdomStream:
         receive, stamp = self.times.arrays()
-        rows = np.asarray(self.rows, np.float64).reshape(-1, 9)
+        rows = _copy(self.rows, np.float64).reshape(-1, 9)
         return OdomStream(self.topic, *self.frames, receive, stamp, _to_xyyaw(rows), rows[:, 6:])
 
 
@@ -230,7 +279,8 @@ class ScanBuilder:
 
     topic: str
     times: _Times = field(default_factory=_Times)
-    scalars: list[tuple[float, float, float, float]] = field(default_factory=list)
+    scalars: array[float] = field(default_factory=_floats)
+    """angle_min, angle_increment, range_min, range_max of each message in turn."""
     ranges: list[F32] = field(default_factory=list)
     frame_id: str = ""
 
@@ -262,13 +312,13 @@ class ScanBuilder:
         if not self.ranges:
             self.frame_id = frame_name(frame_id)
         self.times.add(receive, stamp)
-        self.scalars.append((angle_min, angle_increment, range_min, range_max))
+        self.scalars.extend((angle_min, angle_increment, range_min, range_max))
         # A copy: a view would keep the message's whole (decompressed chunk) buffer alive.
         self.ranges.append(np.array(ranges, dtype=np.float32))
 
     def build(self) -> ScanStream:
         receive, stamp = self.times.arrays()
-        s = np.asarray(self.scalars, np.float64).reshape(-1, 4)
+        s = _copy(self.scalars, np.float64).reshape(-1, 4)
         return ScanStream(
             self.topic, self.frame_id, receive, stamp, s[:, 0], s[:, 1], s[:, 2], s[:, 3],
             tuple(self.ranges),
@@ -284,6 +334,8 @@ class PathBuilder:
     times: _Times = field(default_factory=_Times)
     frames: list[str] = field(default_factory=list)
     poses: list[F64] = field(default_factory=list)
+    names: dict[str, str] = field(default_factory=dict)
+    """Each frame id seen to its normalised name: messages of one frame share one string."""
 
     def add(self, receive: int, msg: Any) -> None:
         """Add a decoded message."""
@@ -300,7 +352,11 @@ class PathBuilder:
     ) -> None:
         """Add one message given as its fields; a path without a frame takes its first pose's."""
         self.times.add(receive, stamp)
-        self.frames.append(frame_name(frame_id or first_pose_frame))
+        frame = frame_id or first_pose_frame
+        name = self.names.get(frame)
+        if name is None:
+            name = self.names[frame] = frame_name(frame)
+        self.frames.append(name)
         self.poses.append(xyq)
 
     def build(self) -> PoseListStream:
@@ -318,17 +374,17 @@ class TwistBuilder:
     topic: str
     stamped: bool
     times: _Times = field(default_factory=_Times)
-    rows: list[tuple[float, float, float]] = field(default_factory=list)
+    rows: array[float] = field(default_factory=_floats)
 
     def add(self, receive: int, msg: Any) -> None:
         """Add a decoded message."""
         twist = msg.twist if self.stamped else msg
         self.times.add(receive, stamp_ns(msg.header) if self.stamped else 0)
-        self.rows.append((twist.linear.x, twist.linear.y, twist.angular.z))
+        self.rows.extend((twist.linear.x, twist.linear.y, twist.angular.z))
 
     def build(self) -> TwistStream:
         receive, stamp = self.times.arrays()
-        rows = np.asarray(self.rows, np.float64).reshape(-1, 3)
+        rows = _copy(self.rows, np.float64).reshape(-1, 3)
         return TwistStream(self.topic, self.stamped, receive, stamp, rows)
 
 
@@ -337,12 +393,15 @@ class TfBuilder:
     """Accumulates tf2_msgs/TFMessage transforms into a :class:`TfStream`."""
 
     static: bool
-    receive: list[int] = field(default_factory=list)
-    counts: list[int] = field(default_factory=list)
-    stamps: list[I64] = field(default_factory=list)
-    parent: list[str] = field(default_factory=list)
-    child: list[str] = field(default_factory=list)
-    rows: list[F64] = field(default_factory=list)
+    receive: array[int] = field(default_factory=_ints)
+    """Receive time of each message."""
+    counts: array[int] = field(default_factory=_ints)
+    """Transforms in each message."""
+    stamps: array[int] = field(default_factory=_ints)
+    parent: array[int] = field(default_factory=lambda: array("i"))
+    child: array[int] = field(default_factory=lambda: array("i"))
+    rows: array[float] = field(default_factory=_floats)
+    names: _Names = field(default_factory=_Names)
 
     def add(self, receive: int, msg: Any) -> None:
         """Add a decoded message."""
@@ -365,23 +424,22 @@ class TfBuilder:
         """Add one message given as its fields: one entry per transform."""
         self.receive.append(receive)
         self.counts.append(stamps.shape[0])
-        self.stamps.append(stamps)
-        self.parent += [frame_name(p) for p in parents]
-        self.child += [frame_name(c) for c in children]
-        self.rows.append(xyq)
+        self.stamps.frombytes(np.ascontiguousarray(stamps, np.int64).tobytes())
+        code = self.names.code
+        self.parent.extend([code(p) for p in parents])
+        self.child.extend([code(c) for c in children])
+        self.rows.frombytes(np.ascontiguousarray(xyq, np.float64).tobytes())
 
     def build(self) -> TfStream:
-        if not self.rows:
-            empty = np.zeros(0, np.int64)
-            return TfStream(self.static, empty, empty, (), (), np.zeros((0, 3)))
-        xyq = np.concatenate(self.rows)
+        counts = _copy(self.counts, np.int64)
         return TfStream(
             self.static,
-            np.repeat(np.asarray(self.receive, np.int64), self.counts),
-            np.concatenate(self.stamps),
-            tuple(self.parent),
-            tuple(self.child),
-            _to_xyyaw(xyq),
+            np.repeat(_copy(self.receive, np.int64), counts),
+            _copy(self.stamps, np.int64),
+            self.names.table(),
+            _copy(self.parent, np.int32),
+            _copy(self.child, np.int32),
+            _to_xyyaw(_copy(self.rows, np.float64).reshape(-1, 6)),
         )
 
 

@@ -9,16 +9,16 @@ with a transform tolerance. Static edges hold at all times.
 from __future__ import annotations
 
 import logging
-from collections import Counter
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dwatune.errors import TransformError
 from dwatune.geometry import compose, interpolate_pose, inverse
-from dwatune.recording.streams import F64, I64, frame_name
+from dwatune.recording.streams import F64, I32, I64, frame_name
 
 log = logging.getLogger(__name__)
 
@@ -60,6 +60,43 @@ class Edge:
         return poses, ok
 
 
+@dataclass(frozen=True, slots=True)
+class TfRows:
+    """Transforms of one topic, one row each: row ``i`` is the pose ``poses[i]`` of frame
+    ``frames[child[i]]`` in frame ``frames[parent[i]]`` at ``times[i]`` (the replay's clock)."""
+
+    frames: tuple[str, ...]
+    times: I64
+    parent: I32
+    child: I32
+    poses: F64  # (N, 3)
+    static: bool
+    """Whether the rows come from ``/tf_static``."""
+
+    def __post_init__(self) -> None:
+        n = self.times.shape[0]
+        shapes = (self.times.shape, self.parent.shape, self.child.shape)
+        if shapes != ((n,), (n,), (n,)) or self.poses.shape != (n, 3):
+            msg = f"times, parent, child and poses must hold {n} rows"
+            raise ValueError(msg)
+        for codes in (self.parent, self.child):
+            if n and not 0 <= int(codes.min()) <= int(codes.max()) < len(self.frames):
+                msg = f"frame codes must index the {len(self.frames)} frames"
+                raise ValueError(msg)
+
+
+@dataclass(slots=True)
+class _Pair:
+    """The rows of one ``parent -> child`` pair over all the blocks of rows."""
+
+    first: tuple[int, int]
+    """(block, row) of its first row."""
+    count: int = 0
+    static: bool = False
+    runs: list[tuple[int, int, int]] = field(default_factory=list)
+    """(block, start, end): its rows are ``order[block][start:end]``."""
+
+
 class TfBuffer:
     """The tf tree of a recording; :meth:`lookup` answers "where is frame A in frame B at t"."""
 
@@ -68,38 +105,52 @@ class TfBuffer:
         self.tolerance_ns = tolerance_ns
 
     @classmethod
-    def from_rows(
-        cls,
-        times: I64,
-        parent: Sequence[str],
-        child: Sequence[str],
-        poses: F64,
-        static: Sequence[bool],
-        *,
-        tolerance_ns: int = 200_000_000,
-    ) -> TfBuffer:
-        """Build the tree from one row per transform (time on the replay's clock).
+    def from_rows(cls, blocks: Sequence[TfRows], *, tolerance_ns: int = 200_000_000) -> TfBuffer:
+        """Build the tree from blocks of transforms, taken as one sequence of rows in order.
 
         A child published under several parents keeps the parent it has most often (tf2 would
-        flip between them); the others are dropped with a warning. A transform that is on
-        ``/tf_static`` at least once is static, with its latest static value.
+        flip between them; on a tie, the pair seen first), the others are dropped with a
+        warning. A transform that is on ``/tf_static`` at least once is static, with its
+        latest static value. An edge's rows are sorted by time, stably.
         """
-        groups: dict[tuple[str, str], list[int]] = {}
-        for i, key in enumerate(zip(parent, child, strict=True)):
-            groups.setdefault(key, []).append(i)
-        is_static = np.asarray(static, dtype=bool)
+        names: dict[str, int] = {}
+        codes = [[names.setdefault(f, len(names)) for f in b.frames] for b in blocks]
+        size = max(len(names), 1)
+        # A pair's key is parent * size + child: int32 keys halve the sort's memory.
+        dtype = np.int32 if size * size <= np.iinfo(np.int32).max else np.int64
+        remaps: list[NDArray[np.signedinteger[Any]]] = [np.asarray(c, dtype) for c in codes]
+        pairs: dict[int, _Pair] = {}
+        orders = []
+        for k, (block, remap) in enumerate(zip(blocks, remaps, strict=True)):
+            keys = remap[block.parent]
+            keys *= size
+            keys += remap[block.child]
+            order, distinct, starts, ends = _runs(keys)
+            del keys
+            orders.append(order)
+            found = zip(distinct.tolist(), starts.tolist(), ends.tolist(), strict=True)
+            for key, start, end in found:
+                pair = pairs.setdefault(key, _Pair((k, int(order[start]))))
+                pair.count += end - start
+                pair.static |= block.static
+                pair.runs.append((k, start, end))
+        frames = list(names)
         edges: dict[str, Edge] = {}
-        for (par, chi), _ in Counter({k: len(v) for k, v in groups.items()}).most_common():
+        # Most rows first; on a tie, the pair whose first row comes first.
+        for key, pair in sorted(pairs.items(), key=lambda kv: (-kv[1].count, kv[1].first)):
+            par, chi = frames[key // size], frames[key % size]
             if chi in edges:
                 kept = edges[chi].parent
                 log.warning("tf: frame %s also has parent %s; keeping %s", chi, par, kept)
                 continue
-            idx = np.asarray(groups[(par, chi)], np.int64)
-            stat = bool(is_static[idx].any())
-            if stat:
-                idx = idx[is_static[idx]]
-            order = idx[np.argsort(times[idx], kind="stable")]
-            edges[chi] = Edge(par, chi, stat, times[order], poses[order])
+            runs = [r for r in pair.runs if blocks[r[0]].static or not pair.static]
+            rows = [(blocks[k], orders[k][start:end]) for k, start, end in runs]
+            times = _joined([b.times[i] for b, i in rows])
+            poses = _joined([b.poses[i] for b, i in rows])
+            if not np.all(times[:-1] <= times[1:]):
+                by_time = np.argsort(times, kind="stable")
+                times, poses = times[by_time], poses[by_time]
+            edges[chi] = Edge(par, chi, pair.static, times, poses)
         return cls(list(edges.values()), tolerance_ns=tolerance_ns)
 
     def with_defaults(self, defaults: Mapping[tuple[str, str], Sequence[float]]) -> TfBuffer:
@@ -210,3 +261,24 @@ class TfBuffer:
             )
             raise TransformError(msg)
         return np.asarray(poses[0], np.float64)
+
+
+def _runs(
+    keys: NDArray[np.signedinteger[Any]],
+) -> tuple[I64, NDArray[np.signedinteger[Any]], I64, I64]:
+    """The rows of ``keys`` grouped by key: ``order`` (within a key, rows in increasing order),
+    and each distinct key with its run ``order[start:end]``."""
+    if keys.shape[0] == 0:
+        empty = np.zeros(0, np.int64)
+        return empty, empty, empty, empty
+    order = np.argsort(keys, kind="stable")
+    ordered = keys[order]
+    starts = np.concatenate(
+        [np.zeros(1, np.int64), np.flatnonzero(ordered[1:] != ordered[:-1]) + 1]
+    )
+    ends = np.append(starts[1:], ordered.shape[0])
+    return order, ordered[starts], starts, ends
+
+
+def _joined(parts: list[NDArray[Any]]) -> NDArray[Any]:
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
