@@ -1,6 +1,7 @@
 """A replay read a window of ticks at a time gives exactly the ticks of one read in full, and
 its memory does not grow with the recording."""
 
+import gc
 import math
 import tracemalloc
 
@@ -8,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dwatune.errors import UsageError
+from dwatune.errors import RecordingError, UsageError
 from dwatune.recording.writer import RecordingWriter
 from dwatune.replay import ReplayOptions, prepare_replay
 from tests import scenario
@@ -25,11 +26,12 @@ def _pose(t: float) -> tuple[float, float, float]:
     return (0.3 * t, 0.3 * math.sin(0.4 * t), 0.12 * math.cos(0.4 * t))
 
 
-def write_drifting(path, seconds, *, blind=0, drift=0.03):
+def write_drifting(path, seconds, *, blind=0, drift=0.03, plan_points=60, plan_every=30):
     """The corridor with the robot on an S-curve; odometry, tf and scans stamped on simulation
     time, received decades later on a clock that runs ``drift`` faster (so the offset drifts);
     the commands are plain Twists, placed only by that drifting offset. ``blind > 0``: scans of
-    that many beams that see nothing (bulk that costs the costmap little)."""
+    that many beams that see nothing (bulk that costs the costmap little). A plan of
+    ``plan_points`` poses every ``plan_every`` ticks of 50 ms (0: only at the start)."""
     boxes = corridor(None)
 
     def received(t):
@@ -51,8 +53,9 @@ def write_drifting(path, seconds, *, blind=0, drift=0.03):
                 w.laser_scan("/scan", received(t + 0.01), stamp_ns=stamp, frame_id="laser",
                              angle_min=-0.75 * math.pi, angle_increment=1.5 * math.pi / 270,
                              range_min=0.05, range_max=8.0, ranges=ranges)  # fmt: skip
-            if k % 30 == 0:
-                line = np.array([[0.3 * t + d, 0.0, 0.0] for d in np.arange(0.0, 6.0, 0.1)])
+            if k == 0 or (plan_every and k % plan_every == 0):
+                ahead = np.linspace(0.0, 6.0, plan_points, endpoint=False)
+                line = np.stack([0.3 * t + ahead, np.zeros_like(ahead), np.zeros_like(ahead)], 1)
                 w.path("/plan", received(t), stamp_ns=stamp, frame_id="odom", poses=line)
     return path
 
@@ -114,11 +117,29 @@ def test_window_must_be_positive():
         ReplayOptions(window_s=0.0)
 
 
-def _peak(path, window_s):
+def test_one_plan_at_the_start_is_read_once_and_seen_by_every_window(tmp_path):
+    path = write_drifting(tmp_path / "one_plan.mcap", 4.0, plan_every=0)
+    whole, seen_whole = _table(path, "dwa", "recorded", None)
+    part, seen_part = _table(path, "dwa", "recorded", 0.3)
+    pd.testing.assert_frame_equal(part, whole, check_exact=True)
+    assert seen_part == seen_whole
+    assert whole["has_plan"].all()
+
+
+def test_a_nan_plan_is_refused_when_the_replay_opens(tmp_path):
+    # the replay keeps no plan poses at the open, but still checks them there
+    path = write_drifting(tmp_path / "nan_plan.mcap", 2.0)
+    with RecordingWriter(bad := tmp_path / "with_nan.mcap", "mcap", finite=False) as w:
+        w.path("/plan", T0, stamp_ns=T0, frame_id="odom", poses=[(0.0, 0.0, 0.0), (math.nan, 0, 0)])
+    with pytest.raises(RecordingError, match=r"with_nan.mcap: /plan message 0 has NaN"):
+        prepare_replay([bad], "dwa", options=ReplayOptions(plan="recorded"))
+    assert len(_table(path, "dwa", "recorded", 0.5)[0]) > 30
+
+
+def _peak(path, window_s, plan="odom-future"):
+    gc.collect()  # earlier tests' garbage is not this replay's memory
     tracemalloc.start()
-    replay = prepare_replay(
-        [path], PLUGIN, options=ReplayOptions(plan="odom-future", window_s=window_s)
-    )
+    replay = prepare_replay([path], PLUGIN, options=ReplayOptions(plan=plan, window_s=window_s))
     count = sum(1 for _ in replay.ticks())
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
@@ -135,4 +156,17 @@ def test_replay_memory_does_not_grow_with_length(tmp_path):
         assert count > seconds * 20 - 5
         peaks.append(peak)
     # four times the recording, about the same peak, opening included
+    assert peaks[1] < 1.1 * peaks[0], peaks
+
+
+def test_replay_memory_does_not_grow_with_long_plans(tmp_path):
+    _peak(write_drifting(tmp_path / "warm.mcap", 1.0, plan_points=10), 2.0, "recorded")
+    peaks = []
+    for seconds in (10, 40):
+        # plans of 20 000 poses every 0.5 s: 480 kB each, 38 MB over 40 s if all were held
+        path = write_drifting(tmp_path / f"plans{seconds}.mcap", seconds, plan_points=20_000,
+                              plan_every=10)  # fmt: skip
+        count, peak = _peak(path, 2.0, "recorded")
+        assert count > seconds * 20 - 5
+        peaks.append(peak)
     assert peaks[1] < 1.1 * peaks[0], peaks

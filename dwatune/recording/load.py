@@ -18,6 +18,7 @@ from dwatune.recording.clock import Clock, measure_clock
 from dwatune.recording.roles import TWIST_STAMPED, Roles, assign_roles, one_topic_per_frame
 from dwatune.recording.source import Format, Source, TopicMeta, open_source
 from dwatune.recording.streams import (
+    F64,
     I64,
     GridMessage,
     OdomBuilder,
@@ -56,6 +57,10 @@ class ReadOptions:
     scan_beams: bool = True
     """Keep every scan's beams; False keeps only their times and geometry (empty ``ranges``),
     for a replay that reads the beams a window at a time with :class:`ScanWindows`."""
+    plan_poses: bool = True
+    """Keep every plan's poses; False keeps their times and frames (the poses of a plan with
+    NaN or infinite ones, so that the open reports it), for a replay that reads the poses a
+    window at a time with :meth:`ScanWindows.plan`."""
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tf_tolerance_s) and 0.0 <= self.tf_tolerance_s <= 86_400.0):
@@ -200,7 +205,7 @@ def open_recording(paths: Sequence[Path | str], options: ReadOptions | None = No
             for topic in roles.scans:
                 made[topic] = ScanBuilder(topic) if opts.scan_beams else _ScanGeometry(topic)
             if roles.plan:
-                made[roles.plan] = PathBuilder(roles.plan)
+                made[roles.plan] = PathBuilder(roles.plan, keep_poses=opts.plan_poses)
             if roles.goal:
                 made[roles.goal] = PathBuilder(roles.goal, single=True)
             if roles.cmd:
@@ -361,19 +366,58 @@ class _ScanGeometry(ScanBuilder):
 
 
 class ScanWindows:
-    """The scans of a recording opened with ``scan_beams=False``, read with their beams one
-    receive-time window at a time (a context manager: it keeps the recording open)."""
+    """The scans and plans of a recording opened with ``scan_beams=False`` and
+    ``plan_poses=False``, read with their beams and poses a window at a time (a context
+    manager: it keeps the recording open)."""
 
     def __init__(self, rec: Recording, options: ReadOptions) -> None:
         self._rec = rec
         self._fast = options.fast_decode
         self._src = open_source(list(rec.paths), distro=options.distro)
+        self._plans: dict[int, F64] = {}
 
     def __enter__(self) -> ScanWindows:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self._src.__exit__(*exc)
+
+    def plan(self, needed: range) -> Timed[PoseListStream] | None:
+        """The recording's plan (``rec.plan``, opened with ``plan_poses=False``) with the poses
+        of messages ``needed`` (indices in time order) read in; those of the last call are kept,
+        so consecutive windows read only the plans that are new to them.
+
+        Raises:
+            RecordingError: A plan does not decode, or the file is damaged part-way.
+        """
+        whole = self._rec.plan
+        if whole is None:
+            return None
+        have = {i: self._plans[i] for i in needed if i in self._plans}
+        missing = [i for i in needed if i not in have]
+        if missing:
+            w = whole.stream
+            receive = w.receive[missing]
+            builder = PathBuilder(w.topic)
+            _read(self._src, {w.topic: builder}, {}, self._fast,
+                  (int(receive.min()), int(receive.max())))  # fmt: skip
+            read = builder.build()
+            times = self._rec.clock.times(w.topic, read.receive, read.stamp)
+            found: dict[tuple[int, int], list[F64]] = {}
+            for t, r, got in zip(times.tolist(), read.receive.tolist(), read.poses, strict=True):
+                found.setdefault((t, r), []).append(got)
+            for i in missing:
+                # Each message is known by its time and receive time; equal ones keep their order.
+                at = found.get((int(whole.t[i]), int(w.receive[i])))
+                if not at:
+                    msg = f"{self._rec.name}: plan message {i} on {w.topic} could not be read again"
+                    raise RecordingError(msg)
+                have[i] = at.pop(0)
+        self._plans = have
+        every = list(whole.stream.poses)
+        for i, p in have.items():
+            every[i] = p
+        return Timed(dataclasses.replace(whole.stream, poses=tuple(every)), whole.t)
 
     def read(self, window_ns: tuple[int, int]) -> tuple[Timed[ScanStream], ...]:
         """The recording's scans (as in ``rec.scans``, same order and clock) received from

@@ -325,12 +325,19 @@ class ScanBuilder:
         )  # fmt: skip
 
 
+_NO_XYQ = np.zeros((0, 6))
+_NO_XYQ.setflags(write=False)
+
+
 @dataclass(slots=True)
 class PathBuilder:
     """Accumulates nav_msgs/Path (or PoseStamped when ``single``) into a :class:`PoseListStream`."""
 
     topic: str
     single: bool = False
+    keep_poses: bool = True
+    """False keeps each message's time and frame but not its poses (an empty array instead),
+    except for a message with NaN or infinite poses, so that it can still be refused."""
     times: _Times = field(default_factory=_Times)
     frames: list[str] = field(default_factory=list)
     poses: list[F64] = field(default_factory=list)
@@ -357,7 +364,10 @@ class PathBuilder:
         if name is None:
             name = self.names[frame] = frame_name(frame)
         self.frames.append(name)
-        self.poses.append(xyq)
+        if self.keep_poses or not np.isfinite(_to_xyyaw(xyq)).all():
+            self.poses.append(xyq)
+        else:
+            self.poses.append(_NO_XYQ)
 
     def build(self) -> PoseListStream:
         receive, stamp = self.times.arrays()

@@ -55,8 +55,9 @@ class ReplayOptions:
     costmap: CostmapChoice = "scans"
     read: ReadOptions = field(default_factory=ReadOptions)
     window_s: float | None = 60.0
-    """Ticks planned per read of the scans' beams, so that memory does not grow with the
-    recording; None reads every beam up front. The results are the same either way."""
+    """Ticks planned per read of the scans' beams and the plans' poses, so that memory does not
+    grow with the recording; None reads them all up front. The results are the same either
+    way."""
 
     def __post_init__(self) -> None:
         if self.window_s is not None and not (math.isfinite(self.window_s) and self.window_s > 0.0):
@@ -141,7 +142,8 @@ class Replay:
 
     def _frames(self, grid: TickGrid) -> Iterator[Frame]:
         """The frames of ``grid``; with a window, a window of ticks at a time, each from the
-        recording with only the scans those ticks see (their beams read then)."""
+        recording with only the scans and plans those ticks see (their beams and poses read
+        then)."""
         rec, opts = self.recording, self.options
         scans = opts.costmap == "scans"
         kwargs: dict[str, Any] = {
@@ -150,17 +152,30 @@ class Replay:
             "plan_time": "tick",
             "future_window_m": 6.0,
         }
-        if opts.window_s is None or not scans:
-            # Without scans in use, nothing is read a window at a time.
+        if opts.window_s is None:
             yield from grid_frames(rec, grid, range(grid.count), **kwargs)
             return
         step = max(1, round(opts.window_s * 1e9 / grid.period_ns))
         with ScanWindows(rec, opts.read) as windows:
             for first in range(0, grid.count, step):
                 ticks = range(first, min(grid.count, first + step))
-                window = _scans_received(rec, grid, ticks)
-                part = dataclasses.replace(rec, scans=windows.read(window))
-                yield from grid_frames(part, grid, ticks, **kwargs)
+                seen: dict[str, Any] = {}
+                if scans:
+                    seen["scans"] = windows.read(_scans_received(rec, grid, ticks))
+                if opts.plan == "recorded":
+                    seen["plan"] = windows.plan(_plans_seen(rec, grid, ticks))
+                yield from grid_frames(dataclasses.replace(rec, **seen), grid, ticks, **kwargs)
+
+
+def _plans_seen(rec: Recording, grid: TickGrid, ticks: range) -> range:
+    """The plan messages (indices in time order) ``ticks`` see: from the latest at or before
+    the first tick to the latest at or before the last."""
+    if rec.plan is None:
+        return range(0)
+    first = grid.start_ns + grid.period_ns * ticks.start
+    last = grid.start_ns + grid.period_ns * (ticks.stop - 1)
+    a, b = (np.searchsorted(rec.plan.t, [first, last], side="right") - 1).tolist()
+    return range(max(a, 0), b + 1)
 
 
 def _scans_received(rec: Recording, grid: TickGrid, ticks: range) -> tuple[int, int]:
@@ -275,7 +290,7 @@ def prepare_replay(
     if opts.costmap == "recorded" and not read.read_costmap:
         read = ReadOptions(**{**_fields(read), "read_costmap": True})
     if opts.window_s is not None:
-        read = ReadOptions(**{**_fields(read), "scan_beams": False})
+        read = ReadOptions(**{**_fields(read), "scan_beams": False, "plan_poses": False})
     rec = open_recording(paths, read)
     rec.require_odom()
     if opts.plan == "recorded" and rec.plan is None:
