@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.bfs import LazyGrids, _advance_kernel
+from dwatune.planners.bfs import MARKED, WANTED, LazyGrids, _advance_kernel
 from dwatune.planners.dwa.generator import I64, Rollouts
 from dwatune.planners.footprint_cost import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
@@ -177,16 +177,16 @@ def _dwa_map_grids_kernel(
         if fx >= 0:
             shifted[i] = (fy + 1) * width + fx + 1
         for g, c in ((front, shifted[i]), (align, shifted[i])):
-            if c >= 0 and not flags[g, c] & 5:
-                flags[g, c] |= 4
+            if c >= 0 and not flags[g, c] & (MARKED | WANTED):
+                flags[g, c] |= WANTED
                 wanted[g] += 1
         for p in range(first, last):
             c = cells[p]
             if c < 0:
                 break
             for g in (path, goal):
-                if not flags[g, c] & 5:
-                    flags[g, c] |= 4  # bfs.WANTED, written out: a call per cell costs more
+                if not flags[g, c] & (MARKED | WANTED):
+                    flags[g, c] |= WANTED
                     wanted[g] += 1
     for g in range(dist.shape[0]):
         if wanted[g]:
@@ -200,8 +200,8 @@ def _dwa_map_grids_kernel(
         elif c == -2:
             out[i, 0] = out[i, 1] = 0.0
         else:
-            out[i, 0] = dist[front, c] if flags[front, c] & 1 else unreachable
-            out[i, 1] = dist[align, c] if flags[align, c] & 1 else unreachable
+            out[i, 0] = dist[front, c] if flags[front, c] & MARKED else unreachable
+            out[i, 1] = dist[align, c] if flags[align, c] & MARKED else unreachable
         path_cost = goal_cost = 0.0
         path_done = goal_done = False
         for p in range(offsets[i], offsets[i + 1]):
@@ -211,7 +211,7 @@ def _dwa_map_grids_kernel(
                 goal_cost = goal_cost if goal_done else OFF_MAP
                 break
             if not path_done:
-                value = dist[path, c] if flags[path, c] & 1 else unreachable
+                value = dist[path, c] if flags[path, c] & MARKED else unreachable
                 if value == obstacle:
                     value = OBSTACLE
                     path_done = True
@@ -220,7 +220,7 @@ def _dwa_map_grids_kernel(
                     path_done = True
                 path_cost = value
             if not goal_done:
-                value = dist[goal, c] if flags[goal, c] & 1 else unreachable
+                value = dist[goal, c] if flags[goal, c] & MARKED else unreachable
                 if value == obstacle:
                     value = OBSTACLE
                     goal_done = True
