@@ -25,8 +25,8 @@ from dwatune.errors import RecordingError, UsageError
 from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile, resolve_profile
 from dwatune.recording import ReadOptions, Recording, open_recording
-from dwatune.recording.load import ScanWindows
 from dwatune.recording.ticks import TickGrid, grid_frames, tick_grid
+from dwatune.recording.windows import ScanWindows
 from dwatune.replay.clearance import ObstacleDistance, constant_velocity_rollout
 from dwatune.types import Decision, DecisionStatus, Frame, PlannerInput, SampleStatus
 
