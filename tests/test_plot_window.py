@@ -15,7 +15,7 @@ from dwatune.plots.admissible import admissibility
 from dwatune.plots.window import Side, tick_at, ticks_between, window_figure
 from dwatune.recording import open_recording
 from dwatune.types import Cost, Costmap, SampleSet, SampleStatus
-from dwatune.window import (
+from dwatune.velocity_sets import (
     clip_convex,
     collapse,
     default_view,
@@ -99,7 +99,7 @@ def test_one_marker_per_sample_by_status(planner, ticks, tmp_path):
 def test_chosen_marker_sits_at_the_command(planner, ticks):
     tick = ticks[planner]
     fig = window_figure([tick])
-    pl = plane(default_view(tick.profile.params))
+    pl = plane(default_view(tick.description))
     [star] = found(fig, "chosen")
     assert first_xy(star) == pytest.approx(pl.project(tick.decision.command).tolist())
     [rec] = found(fig, "recorded")
@@ -118,10 +118,14 @@ def test_the_view_follows_the_planners_search():
 
 
 def _params(planner, robot):
-    from dwatune.planners.base import load_planner
+    """The planner's description of its search space (no tick yet)."""
+    from dwatune.planners.base import build_planner, describe, load_planner
     from dwatune.profiles import resolve_profile
 
-    return resolve_profile(load_planner(planner).Params, [profile(planner, robot)]).params
+    cls = load_planner(planner)
+    return describe(
+        build_planner(cls, resolve_profile(cls.Params, [profile(planner, robot)]).config())
+    )
 
 
 def test_ellipse_only_for_revisited_dwa(ticks):

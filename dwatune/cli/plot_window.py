@@ -11,11 +11,20 @@ import typer
 
 from dwatune.cli import _options as o
 from dwatune.cli._common import stdout, user_errors
-from dwatune.cli.tick import PlannerOpt, ProfileOpt, SetOpt
+from dwatune.cli.tick import PlannerOpt, ProfileOpt
 from dwatune.errors import UsageError
 from dwatune.types import F64
 
 FIGURES = (".png", ".svg", ".pdf")
+
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        help="Override one key of the first planner, e.g. DWAPlannerROS.sim_time=2.0; "
+        "repeatable (--compare-set overrides the compared one).",
+    ),
+]
 
 
 def _numbers(flag: str, text: str, count: int, form: str) -> list[float]:
@@ -52,21 +61,22 @@ def _sides(
     first = Side(planner, tuple(profile or ()), tuple(sets or ()))
     if compare is None and not compare_profile and not compare_set:
         return [first]
+    # --set is the first planner's: another planner's namespace would fail on the second.
     second = Side(
-        compare or planner,
-        tuple(compare_profile or profile or ()),
-        (*first.sets, *(compare_set or ())),
+        compare or planner, tuple(compare_profile or profile or ()), tuple(compare_set or ())
     )
     return [first, second]
 
 
-def _params(side: Any) -> tuple[Any, float]:
-    from dwatune.planners.base import load_planner
+def _resolve(side: Any) -> tuple[Any, float]:
+    """The side's planner description (its search space and plane, no tick yet) and its
+    controller frequency; the profile and planner errors surface before any replay."""
+    from dwatune.planners.base import build_planner, describe, load_planner
     from dwatune.profiles import resolve_profile
 
     cls = load_planner(side.planner)
     prof = resolve_profile(cls.Params, list(side.profiles), list(side.sets))
-    return prof.params, prof.controller_frequency
+    return describe(build_planner(cls, prof.config())), prof.controller_frequency
 
 
 def _describe(tick: Any) -> str:
@@ -155,7 +165,10 @@ def command(
     ] = None,
     compare_set: Annotated[
         list[str] | None,
-        typer.Option(help="Overrides for the compared side, after --set; repeatable."),
+        typer.Option(
+            help="Override one key of the compared planner (--set is not applied to it); "
+            "repeatable."
+        ),
     ] = None,
     plan: Annotated[
         str, typer.Option(help="'recorded' plan, or 'odom-future' (the path the robot drove).")
@@ -181,7 +194,7 @@ def command(
         target = out or Path("window.gif" if animate else "window.png")
         _check_out(target, animate)
         sides = _sides(planner, profile, set_, compare, compare_profile, compare_set)
-        resolved = [_params(side) for side in sides]
+        resolved = [_resolve(side) for side in sides]
         w.check_view([(side, r[0]) for side, r in zip(sides, resolved, strict=True)], view)
         chosen_zoom = zoom or ("limits" if animate else "window")
         if chosen_zoom not in w.ZOOMS:

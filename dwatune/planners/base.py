@@ -6,7 +6,8 @@ A planner is a class with a ``name``, a ``Params`` dataclass (fields made with
 instance; ``get_state``/``set_state`` carry it across ``dwatune tick`` runs as JSON.
 
 Built-ins register through the entry-point group ``dwatune.planners`` exactly as plugins do;
-``package.module:ClassName`` loads a class directly.
+``package.module:ClassName`` loads a class directly. A planner may also ``describe`` what it
+searched (:class:`DescribesWindow`, :mod:`dwatune.planners.description`) for ``plot-window``.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from typing import Any, ClassVar, Generic, Protocol, TypeVar, cast, runtime_chec
 
 from dwatune.errors import PlannerError
 from dwatune.footprint import Footprint
+from dwatune.planners.description import WindowDescription
 from dwatune.types import Decision, PlannerInput
 
 GROUP = "dwatune.planners"
@@ -116,3 +118,39 @@ def load_planner(name: str) -> type[Planner]:
         msg = f"unknown planner {name!r}{hint}; available: {listing}, or package.module:Class"
         raise PlannerError(msg)
     return _check(registered[name].load(), f"planner {name!r}")
+
+
+@runtime_checkable
+class DescribesWindow(Protocol):
+    """The protocol's optional part: a planner that says what it searched, for ``plot-window``
+    (a planner without it gets a figure of its samples alone)."""
+
+    def describe(
+        self, inp: PlannerInput | None = None, decision: Decision | None = None
+    ) -> WindowDescription:
+        """Return the velocity sets of the tick ``inp`` that gave ``decision`` (both None:
+        the configured search space and plane alone, with no window)."""
+        ...
+
+
+def describe(
+    planner: Any, inp: PlannerInput | None = None, decision: Decision | None = None
+) -> WindowDescription | None:
+    """Return ``planner``'s description of a tick (see :class:`DescribesWindow`), or None for a
+    planner without ``describe``; PlannerError when it fails or returns something else."""
+    # getattr, not isinstance: a runtime protocol check is cached per class.
+    method = getattr(planner, "describe", None)
+    if not callable(method):
+        return None
+    name = getattr(planner, "name", type(planner).__name__)
+    try:
+        desc = method(inp, decision)
+    except (TypeError, ValueError, KeyError, IndexError, AttributeError) as err:
+        msg = f"planner {name!r}: describe() failed ({type(err).__name__}: {err})"
+        raise PlannerError(msg) from err
+    if not isinstance(desc, WindowDescription):
+        msg = (
+            f"planner {name!r}: describe() returned {type(desc).__name__}, not a WindowDescription"
+        )
+        raise PlannerError(msg)
+    return desc

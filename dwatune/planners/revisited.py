@@ -26,6 +26,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from dwatune.errors import PlannerError
+from dwatune.planners._revisited_describe import revisited_description
 from dwatune.planners._revisited_goal import along_plan_goal_grid
 from dwatune.planners._revisited_search import SearchResult, search
 from dwatune.planners._revisited_window import (
@@ -37,6 +38,7 @@ from dwatune.planners._revisited_window import (
 )
 from dwatune.planners._tp_candidates import Window, quat_yaw
 from dwatune.planners.base import PlannerConfig
+from dwatune.planners.description import WindowDescription
 from dwatune.planners.footprint_cost import footprint_cells
 from dwatune.planners.grids import densify_plan, path_distance_grid
 from dwatune.planners.params import RevisitedParams, TrajectoryParams
@@ -207,3 +209,9 @@ class RevisitedDWAPlanner(TrajectoryPlanner):
             escaped=False,
             window=_window(lim),
         )
+
+    def describe(
+        self, inp: PlannerInput | None = None, decision: Decision | None = None
+    ) -> WindowDescription:
+        """The tick's velocity sets for ``plot-window`` (:mod:`dwatune.planners.description`)."""
+        return revisited_description(self._rp, self._h, inp, decision)

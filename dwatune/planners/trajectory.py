@@ -31,10 +31,12 @@ from dwatune.planners._tp_candidates import (
     sampling_window,
     shortest_angular_distance,
 )
+from dwatune.planners._tp_describe import trajectory_description
 from dwatune.planners._tp_footprint import BLOCK_SHIFT, _block_max_kernel
 from dwatune.planners._tp_search import GROUP_NAMES, _tp_search_kernel
 from dwatune.planners._tp_state import TPState
 from dwatune.planners.base import PlannerConfig
+from dwatune.planners.description import WindowDescription
 from dwatune.planners.footprint_cost import footprint_cells
 from dwatune.planners.grids import densify_plan, goal_distance_grid, path_distance_grid
 from dwatune.planners.params import TrajectoryParams
@@ -316,3 +318,9 @@ class TrajectoryPlanner:
             commanded and returned == RETURNED_ESCAPE,
             win,
         )
+
+    def describe(
+        self, inp: PlannerInput | None = None, decision: Decision | None = None
+    ) -> WindowDescription:
+        """The tick's velocity sets for ``plot-window`` (:mod:`dwatune.planners.description`)."""
+        return trajectory_description(self._p, self._h, inp, decision)

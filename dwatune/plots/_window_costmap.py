@@ -18,7 +18,6 @@ from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.colors import Colormap, Normalize
 from matplotlib.patches import Circle, Polygon
 
-from dwatune.planners.params import DWAParams, EBandParams, RevisitedParams, TrajectoryParams
 from dwatune.planners.plan import transform_plan
 from dwatune.plots._window_ticks import WindowTick
 from dwatune.replay.clearance import constant_velocity_rollout
@@ -46,22 +45,18 @@ def _palette() -> F64:
 _RGB = _palette()
 
 
-def _horizon(params: Any) -> float:
-    return float(getattr(params, "sim_time", COMMAND_HORIZON_S))
+def _horizon(tick: WindowTick) -> float:
+    desc = tick.description
+    if desc is None or desc.rollout_time is None:
+        return COMMAND_HORIZON_S
+    return float(desc.rollout_time)
 
 
 def view_half_size(tick: WindowTick) -> float:
     """Half the side (m) of the square shown around the robot: what the fastest rollout reaches
     plus the footprint, within the costmap (the same for every tick of one profile)."""
-    p = tick.profile.params
-    speed = 1.0
-    if isinstance(p, DWAParams):
-        speed = p.max_vel_trans if p.max_vel_trans > 0 else math.hypot(p.max_vel_x, p.max_vel_y)
-    elif isinstance(p, (TrajectoryParams, RevisitedParams)):
-        speed = max(p.max_vel_x, abs(p.min_vel_x))
-    elif isinstance(p, EBandParams):
-        speed = p.max_vel_lin
-    reach = speed * _horizon(p) + tick.profile.footprint.circumscribed_radius + 0.4
+    speed = 1.0 if tick.description is None else tick.description.top_speed
+    reach = speed * _horizon(tick) + tick.profile.footprint.circumscribed_radius + 0.4
     cm = tick.input.costmap
     size = 0.5 * max(cm.size_x, cm.size_y) * cm.resolution
     return float(min(max(reach, 1.2), max(size, 1.2)))
@@ -82,7 +77,7 @@ def fit_half_size(tick: WindowTick) -> float:
         b = np.asarray(bubbles, dtype=np.float64)
         parts.append(np.concatenate([b[:, :2] - b[:, 2:3], b[:, :2] + b[:, 2:3]]))
     if np.any(dec.command != 0.0):
-        horizon = _horizon(tick.profile.params)
+        horizon = _horizon(tick)
         parts.append(constant_velocity_rollout(inp.pose, dec.command, horizon, 0.05)[:, :2])
     pts = np.concatenate(parts)
     reach = float(np.max(np.abs(pts - inp.pose[:2]))) + 0.35
@@ -142,7 +137,7 @@ def _draw_chosen(ax: Axes, tick: WindowTick) -> dict[str, Any]:
         return {"chosen-rollout": line}
     if not np.any(dec.command != 0.0):
         return {}
-    horizon = _horizon(tick.profile.params)
+    horizon = _horizon(tick)
     path = constant_velocity_rollout(tick.input.pose, dec.command, horizon, tick.sim_period)
     (line,) = ax.plot(
         path[:, 0],
@@ -172,14 +167,17 @@ def _draw_band(ax: Axes, tick: WindowTick) -> dict[str, Any]:
     return {"bubbles": coll}
 
 
-def _local_goal(ax: Axes, goal: F64, centre: F64, half: float) -> Any:
-    """The local goal's marker; one beyond the view sits on its edge, toward the goal."""
+def _local_goal(ax: Axes, goal: F64, centre: F64, half: float, plan_end: bool) -> Any:
+    """The local goal's marker; one beyond the view sits on its edge, toward the goal.
+    ``plan_end``: the plan ends within the costmap, so the local goal is the plan's goal."""
     off = goal - centre
     far = float(np.max(np.abs(off)))
-    label = "local goal (plan leaves the costmap)"
+    away = float(np.hypot(*(goal - centre)))
+    name = "goal: the plan's end" if plan_end else "local goal"
+    label = f"{name} ({away:.2f} m off)" if plan_end else "local goal (plan leaves the costmap)"
     if far > half:
         off = off * (0.97 * half / far)
-        label = f"local goal ({np.hypot(*(goal - centre)):.1f} m off: at the edge)"
+        label = f"{name} ({away:.1f} m off: at the edge)"
     at = centre + off
     return ax.scatter(
         [at[0]],
@@ -229,7 +227,8 @@ def draw_costmap(
         )
         local = transform_plan(inp.plan, inp.pose, cm)
         if local.shape[0]:
-            out["local-goal"] = _local_goal(ax, local[-1, :2], inp.pose[:2], half)
+            end = bool(np.allclose(local[-1, :2], inp.plan[-1, :2], rtol=0.0, atol=1e-9))
+            out["local-goal"] = _local_goal(ax, local[-1, :2], inp.pose[:2], half, end)
     out.update(_draw_band(ax, tick))
     out.update(_draw_rollouts(ax, tick, cmap, norm))
     out.update(_draw_chosen(ax, tick))

@@ -24,7 +24,7 @@ from dwatune.plots._window_velocity import (
     VelocityData,
     bounds,
 )
-from dwatune.window import ellipse_outline
+from dwatune.velocity_sets import ellipse_outline
 
 
 def collapse_note(data: VelocityData) -> str | None:

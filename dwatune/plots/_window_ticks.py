@@ -19,7 +19,8 @@ from numpy.typing import NDArray
 
 from dwatune.costmap.inflation import inflate
 from dwatune.errors import RecordingError, UsageError
-from dwatune.planners.base import build_planner, load_planner
+from dwatune.planners.base import build_planner, describe, load_planner
+from dwatune.planners.description import WindowDescription
 from dwatune.profiles import Profile, resolve_profile
 from dwatune.replay import ReplayOptions, prepare_replay
 from dwatune.replay.run import Replay
@@ -50,7 +51,8 @@ class WindowTick:
     """One planned tick and everything its figure needs.
 
     ``time_s`` is seconds after the recording's start and ``index`` the replay's tick number
-    (both None without a recording); ``recorded`` the recorded command nearest the tick.
+    (both None without a recording); ``recorded`` the recorded command nearest the tick;
+    ``description`` the planner's own account of what it searched (None: it gives none).
     """
 
     side: Side
@@ -61,6 +63,7 @@ class WindowTick:
     time_s: float | None = None
     index: int | None = None
     recorded: F64 | None = None
+    description: WindowDescription | None = None
 
     @property
     def sim_period(self) -> float:
@@ -86,6 +89,7 @@ def _ticks(replay: Replay, side: Side) -> Iterator[WindowTick]:
             float(t.row["time_s"]),
             int(t.frame.index),
             t.frame.cmd,
+            describe(replay.planner, t.input, t.decision),
         )
 
 
@@ -306,4 +310,7 @@ def synthetic_tick(
     inp = PlannerInput(costmap, np.asarray(here, dtype=np.float64), velocity, plan)
     planner = build_planner(cls, profile.config(), keep_rollouts=True)
     source = map_image.name if map_image is not None else "empty costmap"
-    return WindowTick(side, profile, inp, planner.plan(inp), source)
+    decision = planner.plan(inp)
+    return WindowTick(
+        side, profile, inp, decision, source, description=describe(planner, inp, decision)
+    )

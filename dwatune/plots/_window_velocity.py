@@ -22,13 +22,12 @@ from numpy.typing import NDArray
 from dwatune.plots._window_ticks import WindowTick
 from dwatune.plots.admissible import Admissibility, admissibility, excluded_points
 from dwatune.types import F64, SampleSet, SampleStatus
-from dwatune.window import (
+from dwatune.velocity_sets import (
     STATUS_RANK,
     Collapsed,
-    DynamicWindow,
     Plane,
+    PlaneWindow,
     SearchSpace,
-    accelerations,
     collapse,
     dynamic_window,
     ellipse_outline,
@@ -54,6 +53,7 @@ CHOSEN = "#e64980"
 RECORDED = "#1971c2"
 WINDOW = "#1c7ed6"
 ELLIPSE = "#0c8599"
+SAMPLED = "#f08c00"
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,7 +62,7 @@ class VelocityData:
 
     plane: Plane
     space: SearchSpace | None
-    window: DynamicWindow | None
+    window: PlaneWindow | None
     vr: F64
     samples: SampleSet | None
     collapsed: Collapsed | None
@@ -76,12 +76,12 @@ class VelocityData:
 
 def velocity_data(tick: WindowTick, pl: Plane) -> VelocityData:
     """Compute Vs, Vd, Va and Vr for ``tick`` in plane ``pl``."""
-    params, dec, inp = tick.profile.params, tick.decision, tick.input
-    space = search_space(params, pl, dec.extras)
-    window = dynamic_window(params, tick.sim_period, inp.velocity, pl)
+    desc, dec, inp = tick.description, tick.decision, tick.input
+    space = search_space(desc, pl)
+    window = dynamic_window(desc, pl)
     samples = dec.samples if dec.samples is not None and len(dec.samples) else None
     col = adm = excl = chosen = None
-    acc = accelerations(params)
+    acc = None if desc is None else desc.braking
     if samples is not None:
         col = collapse(samples, pl)
         if acc is not None and samples.rollouts is not None:
@@ -123,6 +123,9 @@ def panel_limits(data: VelocityData, zoom: str) -> Limits:
         pts += [col.points - col.half, col.points + col.half]
         if data.window is not None and data.window.horizon_name == "h":
             x0, x1, y0, y1 = data.window.box
+            pts.append(np.array([[x0, y0], [x1, y1]]))
+        if data.window is not None and data.window.sampled is not None:
+            x0, x1, y0, y1 = data.window.sampled
             pts.append(np.array([[x0, y0], [x1, y1]]))
     else:
         if data.space is not None:
@@ -230,7 +233,7 @@ def _draw_space(ax: Axes, space: SearchSpace, pl: Plane) -> dict[str, Any]:
                 lw=0.8,
                 zorder=1.5,
                 gid="vs-too-slow",
-                label="too slow: |v| < min_vel_trans\nand |ω| < min_vel_theta",
+                label=space.slow_label,
             )
         )
         corners = np.array([[-a, -b], [a, -b], [a, b], [-a, b], [0.0, 0.0]])
@@ -242,19 +245,15 @@ def _draw_sets(ax: Axes, data: VelocityData) -> dict[str, Any]:
     out: dict[str, Any] = {}
     if data.space is not None:
         out.update(_draw_space(ax, data.space, data.plane))
-    if data.vr.shape[0] >= 3:
-        out["vr"] = ax.add_patch(
-            Polygon(
-                data.vr,
-                closed=True,
-                fc="#b2f2bb",
-                ec="none",
-                zorder=1,
-                gid="vr",
-                label="Vr = Vs ∩ Vd ∩ Va (green)",
-            )
-        )
     w = data.window
+    sampled = None if w is None else w.sampled
+    if data.vr.shape[0] >= 3:
+        label = "Vr = Vs ∩ Vd ∩ Va (green)"
+        if sampled is not None:
+            label = "Vr = Vs ∩ the window sampled ∩ Va (green)"
+        out["vr"] = ax.add_patch(
+            Polygon(data.vr, closed=True, fc="#b2f2bb", ec="none", zorder=1, gid="vr", label=label)
+        )
     if w is not None:
         x0, x1, y0, y1 = w.box
         out["vd"] = ax.add_patch(
@@ -269,6 +268,23 @@ def _draw_sets(ax: Axes, data: VelocityData) -> dict[str, Any]:
                 zorder=2.5,
                 gid="vd",
                 label=f"Vd: measured ± acc · {w.horizon_name} ({w.horizon:.2f} s)",
+            )
+        )
+    if w is not None and sampled is not None:
+        x0, x1, y0, y1 = sampled
+        why = f":\n{w.note}" if w.note else ""
+        out["sampled"] = ax.add_patch(
+            Rectangle(
+                (x0, y0),
+                x1 - x0,
+                y1 - y0,
+                fill=False,
+                ls=":",
+                lw=1.8,
+                ec=SAMPLED,
+                zorder=2.6,
+                gid="sampled",
+                label=f"the window sampled this tick{why}",
             )
         )
     col, excl = data.collapsed, data.excluded

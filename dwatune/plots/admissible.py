@@ -8,7 +8,8 @@ footprint outline covers a lethal cell (the same contact test as the replay's cl
 braking accelerations ``v_b``, ``ω_b`` are the planner's acceleration limits; the translation
 brakes along its own direction at the largest deceleration the per-axis limits allow. A
 collision-free rollout that ends before the braking distance is continued at the sample's
-velocity; a sample without a rollout (removed by a limit) is unknown.
+velocity, until it can meet nothing new (a zero limit never brakes: what it meets by then
+decides); a sample without a rollout (removed by a limit) is unknown.
 """
 
 from __future__ import annotations
@@ -22,7 +23,10 @@ from numpy.typing import NDArray
 from dwatune.footprint import Footprint
 from dwatune.replay.clearance import ObstacleDistance, constant_velocity_rollout, outline_points
 from dwatune.types import F64, Cost, Costmap, SampleSet
-from dwatune.window import Collapsed
+from dwatune.velocity_sets import Collapsed
+
+#: At most this many poses continue a rollout.
+MAX_STEPS = 5000
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,17 +121,27 @@ def _first_contact(poses: F64, contact: _Contact) -> tuple[float, float] | None:
 def _extended(
     poses: F64, vel: F64, need: F64, contact: _Contact, sim_period: float
 ) -> tuple[float, float]:
-    """The rollout continued at ``vel`` until it covers the braking distances ``need``."""
+    """The rollout continued at ``vel`` until it covers the braking distances ``need``, or
+    until it can meet nothing new (a braking distance without end, from a zero acceleration
+    limit, stops there): after a full turn the poses repeat, and an arc 7 costmap diagonals
+    long has left the costmap unless it circles within it (then the turn bounds it)."""
     lin, ang = _travel(poses)
     have = np.array([lin[-1], ang[-1]])
     speed, w = math.hypot(vel[0], vel[1]), abs(float(vel[2]))
     short = need - have
     extra = max(short[0] / speed if speed > 0.0 else 0.0, short[1] / w if w > 0.0 else 0.0)
+    cm = contact.costmap
+    across = math.hypot(cm.size_x, cm.size_y) * cm.resolution
+    turn = 2.0 * math.pi / w if w > 0.0 else math.inf
+    leave = 7.0 * across / speed if speed > 0.0 else math.inf
+    extra = min(extra, turn, leave)
     step = sim_period
     if speed > 0.0:
         step = min(step, 0.5 * contact.costmap.resolution / speed)
     if w > 0.0:
         step = min(step, 0.05 / w)
+    # A long continuation in at most MAX_STEPS steps (under 0.2% of a turn or 7 diagonals).
+    step = max(step, extra / MAX_STEPS)
     more = constant_velocity_rollout(poses[-1], vel, extra + step, step)
     found = _first_contact(more, contact)
     if found is None:

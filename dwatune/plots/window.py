@@ -16,6 +16,7 @@ From Python::
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,8 +31,10 @@ from matplotlib.animation import PillowWriter
 from matplotlib.axes import Axes
 from matplotlib.colors import Colormap, Normalize
 from matplotlib.figure import Figure
+from matplotlib.text import Text
 
 from dwatune.errors import UsageError
+from dwatune.planners.description import WindowDescription
 from dwatune.plots._window_costmap import draw_costmap, fit_half_size, view_half_size
 from dwatune.plots._window_legend import (
     collapse_note,
@@ -55,7 +58,7 @@ from dwatune.plots._window_velocity import (
     velocity_data,
 )
 from dwatune.types import SampleStatus
-from dwatune.window import Plane, default_view, plane, view_problem
+from dwatune.velocity_sets import Plane, default_view, plane, view_problem
 
 ZOOMS = ("window", "limits")
 COUNT_NAMES = {
@@ -72,19 +75,19 @@ COUNT_NAMES = {
 CMAP = "viridis_r"
 
 # Layout, in inches: one row per tick (titles, the two panels, then the overview and legend).
-WIDTH, ROW, TITLE, PANEL, LEFT = 11.4, 7.75, 1.2, 4.1, 0.85
+WIDTH, ROW, TITLE, PANEL, LEFT, RIGHT = 11.4, 7.75, 1.2, 4.1, 0.85, 0.15
 VEL_W, COST_X, COST_W, BAR_W = 4.3, 6.0, 4.1, 0.15
 Limits = tuple[tuple[float, float], tuple[float, float]]
 
 
-def check_view(sides: Sequence[tuple[Side, Any]], view: str | None) -> Plane:
-    """The plane to draw for ``sides`` (each with its resolved parameters): ``view``, or the
+def check_view(sides: Sequence[tuple[Side, WindowDescription | None]], view: str | None) -> Plane:
+    """The plane to draw for ``sides`` (each with its planner's description): ``view``, or the
     first side's default; UsageError, naming the parameter that makes it so, when a planner
     cannot be shown in it."""
     chosen = view or default_view(sides[0][1])
     pl = plane(chosen)
-    for side, params in sides:
-        why = view_problem(params, chosen)
+    for side, desc in sides:
+        why = view_problem(desc, chosen)
         if why is not None:
             msg = (
                 f"--view {chosen}: {side.planner} with {side.label} cannot be shown in the "
@@ -96,10 +99,18 @@ def check_view(sides: Sequence[tuple[Side, Any]], view: str | None) -> Plane:
 
 def resolve_view(ticks: Sequence[WindowTick], view: str | None) -> Plane:
     """:func:`check_view` for the ticks' sides."""
-    return check_view([(t.side, t.profile.params) for t in ticks], view)
+    return check_view([(t.side, t.description) for t in ticks], view)
 
 
-def _norm(tick: WindowTick) -> Normalize | None:
+#: The colour range of the kept samples' costs: these percentiles when the whole range is more
+#: than OUTLIERS times theirs (a few outliers would leave one colour for all the rest).
+ROBUST = (2.0, 98.0)
+OUTLIERS = 2.0
+
+
+def _norm(tick: WindowTick) -> tuple[Normalize, str | None] | None:
+    """The colour scale of the kept samples' totals, and the colour bar's ``extend`` where it
+    clips outliers (None: it clips nothing)."""
     s = tick.decision.samples
     if s is None:
         return None
@@ -107,7 +118,14 @@ def _norm(tick: WindowTick) -> Normalize | None:
     if kept.size == 0:
         return None
     lo, hi = float(kept.min()), float(kept.max())
-    return Normalize(lo, hi if hi > lo else lo + 1.0)
+    p_lo, p_hi = (float(v) for v in np.percentile(kept, ROBUST))
+    extend = None
+    if p_hi > p_lo and hi - lo > OUTLIERS * (p_hi - p_lo):
+        extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get(
+            (lo < p_lo, hi > p_hi), "neither"
+        )
+        lo, hi = p_lo, p_hi
+    return Normalize(lo, hi if hi > lo else lo + 1.0), extend
 
 
 def _fmt(v: Any) -> str:
@@ -140,13 +158,36 @@ def _rect(fig: Figure, x: float, y: float, w: float, h: float) -> tuple[float, f
     return (x / fw, y / fh, w / fw, h / fh)
 
 
+def _fit(fig: Figure, text: Text, smallest: float) -> None:
+    """Shrink ``text`` until it ends within the figure (down to ``smallest`` points), then wrap
+    it: a title is never clipped."""
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    limit = (WIDTH - RIGHT) * fig.dpi
+
+    def width() -> float:
+        return float(text.get_window_extent(renderer).x1)
+
+    size = float(text.get_fontsize())
+    while width() > limit and size > smallest:
+        size = max(smallest, size - 0.5)
+        text.set_fontsize(size)
+    if width() > limit:
+        left = float(text.get_window_extent(renderer).x0)
+        chars = len(text.get_text())
+        per_line = max(20, int(chars * (limit - left) / (width() - left)) - 1)
+        text.set_text(textwrap.fill(text.get_text(), per_line, break_on_hyphens=False))
+
+
 def _titles(fig: Figure, top: float, tick: WindowTick) -> None:
     first, second, third = row_title(tick)
     fh = fig.get_size_inches()[1]
-    fig.text(LEFT / WIDTH, (top - 0.12) / fh, first, fontsize=12.5, fontweight="bold", va="top")
+    head = fig.text(LEFT / WIDTH, (top - 0.12) / fh, first, fontsize=12.5, fontweight="bold",
+                    va="top")  # fmt: skip
+    _fit(fig, head, 9.0)
     for k, line in enumerate((second, third)):
-        fig.text(LEFT / WIDTH, (top - 0.45 - 0.24 * k) / fh, line, fontsize=10, va="top",
-                 color="#343a40")  # fmt: skip
+        text = fig.text(LEFT / WIDTH, (top - 0.45 - 0.24 * k) / fh, line, fontsize=10, va="top",
+                        color="#343a40")  # fmt: skip
+        _fit(fig, text, 7.0)
 
 
 def _zoomed(data: VelocityData, limits: Limits, zoom: str) -> bool:
@@ -165,7 +206,8 @@ def _draw_row(
     """Draw one tick's row whose top edge is ``top`` inches above the figure's bottom."""
     bottom = top - TITLE - PANEL
     cmap: Colormap = plt.get_cmap(CMAP)
-    norm = _norm(tick)
+    scale = _norm(tick)
+    norm = None if scale is None else scale[0]
     _titles(fig, top, tick)
     vel: Axes = fig.add_axes(_rect(fig, LEFT, bottom, VEL_W, PANEL))
     vel.set_gid("velocity-panel")
@@ -180,10 +222,20 @@ def _draw_row(
     cost.set_gid("costmap-panel")
     half = fit_half_size(tick) if zoom == "window" else view_half_size(tick)
     drawn_map = draw_costmap(cost, tick, cmap, norm, half)
-    if norm is not None:
+    if scale is not None:
+        norm, extend = scale
         bar_ax = fig.add_axes(_rect(fig, COST_X + COST_W + 0.12, bottom, BAR_W, PANEL))
-        bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), cax=bar_ax)
-        bar.set_label("total cost of a kept sample (lower is better)", fontsize=10)
+        mappable = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+        if extend is not None:
+            bar = fig.colorbar(mappable, cax=bar_ax, extend=extend)
+            label = (
+                "total cost of a kept sample (lower is better)\n"
+                f"{ROBUST[0]:g}-{ROBUST[1]:g}th percentile: costs beyond it are clipped"
+            )
+        else:
+            bar = fig.colorbar(mappable, cax=bar_ax)
+            label = "total cost of a kept sample (lower is better)"
+        bar.set_label(label, fontsize=10)
         bar.ax.tick_params(labelsize=9)
     band = bottom - 0.62
     legend_x = LEFT - 0.1

@@ -9,6 +9,7 @@ import numpy as np
 
 from dwatune.params import param
 from dwatune.planners.base import PlannerConfig
+from dwatune.planners.description import DynamicWindow, VelocitySpace, WindowDescription
 from dwatune.types import Cost, Decision, DecisionStatus, PlannerInput
 
 
@@ -21,6 +22,7 @@ class StraightParams:
 
     speed: float = param(0.3, unit="m/s")
     lookahead: float = param(0.5, unit="m")
+    accel: float = param(0.5, unit="m/s^2", note="how fast it may change speed (its window)")
 
 
 class StraightPlanner:
@@ -50,3 +52,17 @@ class StraightPlanner:
 
     def set_state(self, state: dict[str, Any]) -> None:
         self.ticks = int(state["ticks"])
+
+    def describe(
+        self, inp: PlannerInput | None = None, decision: Decision | None = None
+    ) -> WindowDescription:
+        """Its velocity sets, as a plugin describes them with plain floats: speeds 0 to
+        ``speed`` straight ahead, a window of ``accel`` over one control period."""
+        p = self.config.params
+        space = VelocitySpace(lo=(0.0, 0.0, 0.0), hi=(p.speed, 0.0, 0.0))
+        window = None
+        if inp is not None:
+            centre = (float(inp.velocity[0]), float(inp.velocity[1]), float(inp.velocity[2]))
+            window = DynamicWindow(centre, (p.accel, 0.0, 0.0), self.config.sim_period, "h")
+        no_vy = "StraightPlannerROS drives straight: it commands no vy"
+        return WindowDescription(space, "vx-omega", no_vy, window, braking=(p.accel, 0.0, 0.0))

@@ -25,8 +25,10 @@ import numpy as np
 
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.bfs import LazyGrids
+from dwatune.planners.description import WindowDescription
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import CRITICS, OscillationCritic
+from dwatune.planners.dwa.describe import dwa_description
 from dwatune.planners.dwa.goal import StopRotateState, goal_reached, position_reached, stop_rotate
 from dwatune.planners.dwa.scoring import Grids, Scales, Scored, score_samples
 from dwatune.planners.grids import densify_plan, path_seeds
@@ -323,3 +325,9 @@ class DWAPlanner:
             chosen_rollout=chosen_rollout,
             rollouts=every,
         )
+
+    def describe(
+        self, inp: PlannerInput | None = None, decision: Decision | None = None
+    ) -> WindowDescription:
+        """The tick's velocity sets for ``plot-window`` (:mod:`dwatune.planners.description`)."""
+        return dwa_description(self.config.params, self.config.sim_period, inp, decision)

@@ -19,8 +19,10 @@ import numpy as np
 
 from dwatune.errors import PlannerError
 from dwatune.planners.base import PlannerConfig
+from dwatune.planners.description import WindowDescription
 from dwatune.planners.eband.band import BandSettings, Bubble, CostField, ElasticBand
 from dwatune.planners.eband.controller import differential_command
+from dwatune.planners.eband.describe import eband_description
 from dwatune.planners.eband.holonomic import holonomic_command
 from dwatune.planners.params import EBandParams
 from dwatune.planners.plan import plan_key
@@ -238,6 +240,12 @@ class EBandPlanner:
             mode=mode,
             extras={"bubbles": bubbles},
         )
+
+    def describe(
+        self, inp: PlannerInput | None = None, decision: Decision | None = None
+    ) -> WindowDescription:
+        """Its search space for ``plot-window`` (eband has no window: it samples nothing)."""
+        return eband_description(self.params)
 
 
 def _bubble(values: Any) -> Bubble:

@@ -1,4 +1,5 @@
-"""The velocity sets of one tick, as the design chapter draws them (section 5.1.2).
+"""The velocity sets of one tick, as the design chapter draws them (section 5.1.2), from the
+planner's own :class:`~dwatune.planners.description.WindowDescription`.
 
 In a plane of velocity space (``vx-vy`` or ``vx-omega``):
 
@@ -11,7 +12,9 @@ In a plane of velocity space (``vx-vy`` or ``vx-omega``):
   :mod:`dwatune.plots.admissible`: the robot can brake to a stop before the nearest obstacle
   along the sample's own rollout;
 - ``Vr = Vs ∩ Vd ∩ Va`` (equation 5.1.9): the convex polygon ``Vs ∩ Vd`` less the samples
-  outside ``Va``.
+  outside ``Va``. Where the planner sampled another box this tick (revisited-dwa and
+  TrajectoryPlanner limit vx near the goal; an escape halves the limits), ``Vs`` cut to that
+  box stands for ``Vs ∩ Vd``: the figure shows what was searched.
 
 Samples of the third axis are collapsed onto plane points: each point's best sample (the one
 that went furthest through the planner, the cheapest among the kept) is the one it shows.
@@ -27,11 +30,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune.errors import UsageError
-from dwatune.planners._tp_candidates import parse_y_vels
-from dwatune.planners.params import DWAParams, EBandParams, RevisitedParams, TrajectoryParams
+from dwatune.planners.description import VIEWS, WindowDescription
 from dwatune.types import F64, SampleSet, SampleStatus
 
-VIEWS = ("vx-vy", "vx-omega")
+__all__ = ["VIEWS"]
 
 #: Which sample went furthest through a planner, worst first: the best of a plane point is the
 #: one with the highest rank (the cheapest among the kept).
@@ -84,32 +86,17 @@ def plane(view: str) -> Plane:
     raise UsageError(msg)
 
 
-def view_problem(params: Any, view: str) -> str | None:
-    """Return why ``params``' planner cannot be shown in ``view`` (None: it can)."""
-    if view != "vx-vy":
+def view_problem(desc: WindowDescription | None, view: str) -> str | None:
+    """Return why the described planner cannot be shown in ``view`` (None: it can)."""
+    if view != "vx-vy" or desc is None:
         return None
-    ns = getattr(type(params), "NAMESPACE", "")
-    if isinstance(params, TrajectoryParams) and not params.holonomic_robot:
-        return f"{ns}.holonomic_robot is false, so TrajectoryPlanner samples no vy"
-    if isinstance(params, DWAParams) and params.max_vel_y == 0.0 and params.min_vel_y == 0.0:
-        return f"{ns}.max_vel_y = min_vel_y = 0 (a differential robot), so every sample has vy 0"
-    if isinstance(params, RevisitedParams) and params.max_vel_y == 0.0 and not params.min_vel_y:
-        return f"{ns}.max_vel_y is 0 (a differential robot), so every sample has vy 0"
-    if isinstance(params, EBandParams) and params.differential_drive:
-        return f"{ns}.differential_drive is true, so eband commands no vy"
-    return None
+    return desc.no_vy
 
 
-def default_view(params: Any) -> str:
-    """``vx-vy`` where the planner searches vy (dwa and revisited-dwa with lateral limits, eband
-    holonomic), else ``vx-omega`` (TrajectoryPlanner, even holonomic, samples a (vx, ω) grid
-    and tries vy only at a few fixed values)."""
-    lateral = (DWAParams, RevisitedParams, EBandParams)
-    if not isinstance(params, lateral) or view_problem(params, "vx-vy") is not None:
-        return "vx-omega"
-    if isinstance(params, (DWAParams, RevisitedParams)) and params.vy_samples <= 1:
-        return "vx-omega"
-    return "vx-vy"
+def default_view(desc: WindowDescription | None) -> str:
+    """The plane the planner samples in (its description's ``view``); ``vx-omega`` for a
+    planner that does not describe itself."""
+    return "vx-omega" if desc is None else desc.view
 
 
 # -- geometry ---------------------------------------------------------------------------------
@@ -161,138 +148,106 @@ def clip_convex(subject: F64, clip: F64) -> F64:
 # -- Vs and Vd --------------------------------------------------------------------------------
 
 
+Box = tuple[float, float, float, float]
+
+#: How far (m/s, rad/s) a planner's sampled bounds may sit from ``Vs ∩ Vd`` and still be the
+#: same set: the planners round the measured velocity to float32.
+SAME = 1e-6
+
+
 @dataclass(frozen=True, slots=True)
 class SearchSpace:
     """``Vs`` in a plane.
 
     ``polygon`` is its convex outline; ``box`` the configured rectangle ``(x0, x1, y0, y1)``;
     ``ellipse`` revisited-dwa's semi-axes (forward, backward, lateral), drawn in ``vx-vy`` only;
-    ``max_speed`` the translational speed limit (a circle in ``vx-vy``); ``min_speed`` and
-    ``slow_box`` what dwa_local_planner removes as too slow: inside the ``min_speed`` circle
-    when also ``|ω| < min_vel_theta``; in ``vx-omega`` the box ``|vx| < a and |ω| < b``.
+    ``min_speed`` and ``slow_box`` what is too slow: inside the ``min_speed`` circle (vx-vy,
+    legend ``min_label``); the box ``|vx| < a and |ω| < b`` (vx-omega, legend ``slow_label``).
     """
 
     polygon: F64
-    box: tuple[float, float, float, float]
+    box: Box
     ellipse: tuple[float, float, float] | None = None
-    max_speed: float | None = None
     min_speed: float | None = None
     slow_box: tuple[float, float] | None = None
-    note: str = ""
-    min_label: str = "min_vel_trans (too slow inside\nif |ω| < min_vel_theta too)"
+    min_label: str = ""
+    slow_label: str = ""
 
 
-def _space(
-    box: tuple[float, float, float, float],
-    cut: F64 | None = None,
-    **extra: Any,
-) -> SearchSpace:
+def _space(box: Box, cut: F64 | None = None, **extra: Any) -> SearchSpace:
     poly = rectangle(*box)
     if cut is not None:
         poly = clip_convex(poly, cut)
     return SearchSpace(polygon=poly, box=box, **extra)
 
 
-def search_space(
-    params: Any, pl: Plane, extras: dict[str, Any] | None = None
-) -> SearchSpace | None:
-    """Return ``Vs`` of a built-in planner's ``params`` in plane ``pl`` (None: unknown planner).
-
-    ``extras`` is the decision's: revisited-dwa's ``limits`` give the ellipse's semi-axes of the
-    tick (the backward one widens while escaping).
-    """
-    vy_plane = pl.view == "vx-vy"
-    p = params
-    if isinstance(p, RevisitedParams):
-        lo_y = -p.max_vel_y if p.min_vel_y is None else p.min_vel_y
-        if not vy_plane:
-            return _space((p.min_vel_x, p.max_vel_x, p.min_vel_theta, p.max_vel_theta))
-        box = (p.min_vel_x, p.max_vel_x, lo_y, p.max_vel_y)
-        if p.admissible_set != "ellipse":
-            return _space(box, note="admissible_set rectangle")
-        axes = (p.max_vel_x, abs(p.min_vel_x), p.max_vel_y)
-        limits = (extras or {}).get("limits")
-        if isinstance(limits, dict) and len(limits.get("axes", ())) == 3:
-            axes = tuple(float(a) for a in limits["axes"])  # type: ignore[assignment]
-        return _space(box, ellipse_outline(*axes), ellipse=axes)
-    if isinstance(p, TrajectoryParams):
-        if not vy_plane:
-            return _space((p.min_vel_x, p.max_vel_x, p.min_vel_theta, p.max_vel_theta))
-        ys = [*parse_y_vels(p.y_vels), -0.1, 0.1]
-        note = "vy only at y_vels (strafing) and ±0.1 (holonomic samples)"
-        return _space((p.min_vel_x, p.max_vel_x, min(ys), max(ys)), note=note)
-    if isinstance(p, DWAParams):
-        top = p.max_vel_trans if p.max_vel_trans >= 0.0 else None
-        slow = p.min_vel_trans >= 0.0 and p.min_vel_theta >= 0.0
-        if vy_plane:
-            box = (p.min_vel_x, p.max_vel_x, p.min_vel_y, p.max_vel_y)
-            cut = None if top is None else circle_outline(top)
-            return _space(box, cut, max_speed=top, min_speed=p.min_vel_trans if slow else None)
-        x0, x1 = p.min_vel_x, p.max_vel_x
-        if top is not None:
-            x0, x1 = max(x0, -top), min(x1, top)
-        box = (x0, x1, -p.max_vel_theta, p.max_vel_theta)
-        slow_box = (p.min_vel_trans, p.min_vel_theta) if slow else None
-        return _space(box, max_speed=top, slow_box=slow_box, note="the slice vy = 0")
-    if isinstance(p, EBandParams):
-        v = p.max_vel_lin
-        if vy_plane:
-            low = "min_vel_lin (slower commands\nare scaled up to it)"
-            return _space(
-                (-v, v, -v, v),
-                circle_outline(v),
-                max_speed=v,
-                min_speed=p.min_vel_lin,
-                min_label=low,
-            )
-        return _space((-v, v, -p.max_vel_th, p.max_vel_th), max_speed=v)
-    return None
+def search_space(desc: WindowDescription | None, pl: Plane) -> SearchSpace | None:
+    """Return ``Vs`` of the described planner in plane ``pl`` (None: not described)."""
+    if desc is None:
+        return None
+    sp, slow = desc.space, desc.space.slow
+    if pl.view == "vx-vy":
+        box = (sp.lo[0], sp.hi[0], sp.lo[1], sp.hi[1])
+        cut = None
+        if sp.ellipse is not None:
+            cut = ellipse_outline(*sp.ellipse)
+        elif sp.max_speed is not None:
+            cut = circle_outline(sp.max_speed)
+        if slow is None:
+            return _space(box, cut, ellipse=sp.ellipse)
+        return _space(box, cut, ellipse=sp.ellipse, min_speed=slow.speed, min_label=slow.label)
+    x0, x1 = sp.lo[0], sp.hi[0]
+    if sp.max_speed is not None:
+        x0, x1 = max(x0, -sp.max_speed), min(x1, sp.max_speed)
+    box = (x0, x1, sp.lo[2], sp.hi[2])
+    if slow is None or slow.omega is None:
+        return _space(box)
+    return _space(box, slow_box=(slow.speed, slow.omega), slow_label=slow.box_label)
 
 
 @dataclass(frozen=True, slots=True)
-class DynamicWindow:
-    """``Vd`` in a plane: ``(x0, x1, y0, y1)`` around the measured velocity over ``horizon`` s."""
+class PlaneWindow:
+    """``Vd`` in a plane: ``box`` ``(x0, x1, y0, y1)`` around the measured velocity over
+    ``horizon`` s; ``sampled`` the box the planner really sampled when that is not
+    ``Vs ∩ Vd`` (a goal clamp, an escape, a reversed window; None: it is), ``note`` why."""
 
-    box: tuple[float, float, float, float]
+    box: Box
     horizon: float
     horizon_name: str
+    sampled: Box | None = None
+    note: str = ""
 
 
-def accelerations(params: Any) -> tuple[float, float, float] | None:
-    """The planner's acceleration limits (x, y, θ), used as its braking accelerations."""
-    if isinstance(params, (TrajectoryParams, DWAParams, RevisitedParams)):
-        return (params.acc_lim_x, params.acc_lim_y, params.acc_lim_theta)
-    return None
+def _meet(a: Box, b: Box) -> Box:
+    return (max(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), min(a[3], b[3]))
 
 
-def _horizon(params: Any, sim_period: float) -> tuple[float, str] | None:
-    if isinstance(params, RevisitedParams):
-        return sim_period, "h"
-    if isinstance(params, TrajectoryParams):
-        return (sim_period, "h") if params.dwa else (params.sim_time, "sim_time")
-    if isinstance(params, DWAParams):
-        return (sim_period, "h") if params.use_dwa else (params.sim_time, "sim_time")
-    return None
+def _same(a: Box, b: Box) -> bool:
+    return all(abs(u - v) <= SAME for u, v in zip(a, b, strict=True))
 
 
-def dynamic_window(
-    params: Any, sim_period: float, velocity: F64, pl: Plane
-) -> DynamicWindow | None:
-    """Return ``Vd`` of a sampling planner (None for eband and unknown planners)."""
-    acc, horizon = accelerations(params), _horizon(params, sim_period)
-    if acc is None or horizon is None:
+def dynamic_window(desc: WindowDescription | None, pl: Plane) -> PlaneWindow | None:
+    """Return ``Vd`` of the described tick in plane ``pl`` (None without a window)."""
+    win = None if desc is None else desc.window
+    if desc is None or win is None:
         return None
-    t, name = horizon
-    (i, j), v = pl.axes, velocity
-    reach = (acc[i] * t, acc[j] * t)
-    box = (v[i] - reach[0], v[i] + reach[0], v[j] - reach[1], v[j] + reach[1])
-    return DynamicWindow(tuple(float(b) for b in box), t, name)  # type: ignore[arg-type]
+    box = tuple(float(b) for b in win.box(pl.axes))
+    sampled = win.sampled_box(pl.axes)
+    i, j = pl.axes
+    lo, hi = desc.space.lo, desc.space.hi
+    expected = _meet(box, (lo[i], hi[i], lo[j], hi[j]))  # type: ignore[arg-type]
+    if sampled is not None and _same(sampled, expected):
+        sampled = None
+    return PlaneWindow(box, win.horizon, win.horizon_name, sampled, win.sampled_note)  # type: ignore[arg-type]
 
 
-def reachable(space: SearchSpace | None, window: DynamicWindow | None) -> F64:
-    """The convex polygon ``Vs ∩ Vd`` ((0, 2) when either is unknown or they do not meet)."""
+def reachable(space: SearchSpace | None, window: PlaneWindow | None) -> F64:
+    """The convex polygon the planner searched: ``Vs ∩ Vd``, or ``Vs`` cut to the box it
+    really sampled where that differs ((0, 2) when unknown or empty)."""
     if space is None or window is None or space.polygon.shape[0] < 3:
         return np.zeros((0, 2))
+    if window.sampled is not None:
+        return clip_convex(space.polygon, rectangle(*window.sampled))
     return clip_convex(space.polygon, rectangle(*window.box))
 
 
