@@ -33,8 +33,6 @@ from dwatune.errors import UsageError
 from dwatune.planners.description import VIEWS, WindowDescription
 from dwatune.types import F64, SampleSet, SampleStatus
 
-__all__ = ["VIEWS"]
-
 #: Which sample went furthest through a planner, worst first: the best of a plane point is the
 #: one with the highest rank (the cheapest among the kept).
 STATUS_RANK: dict[SampleStatus, int] = {
@@ -231,14 +229,14 @@ def dynamic_window(desc: WindowDescription | None, pl: Plane) -> PlaneWindow | N
     win = None if desc is None else desc.window
     if desc is None or win is None:
         return None
-    box = tuple(float(b) for b in win.box(pl.axes))
+    x0, x1, y0, y1 = win.box(pl.axes)
+    box = (float(x0), float(x1), float(y0), float(y1))
     sampled = win.sampled_box(pl.axes)
     i, j = pl.axes
     lo, hi = desc.space.lo, desc.space.hi
-    expected = _meet(box, (lo[i], hi[i], lo[j], hi[j]))  # type: ignore[arg-type]
-    if sampled is not None and _same(sampled, expected):
+    if sampled is not None and _same(sampled, _meet(box, (lo[i], hi[i], lo[j], hi[j]))):
         sampled = None
-    return PlaneWindow(box, win.horizon, win.horizon_name, sampled, win.sampled_note)  # type: ignore[arg-type]
+    return PlaneWindow(box, win.horizon, win.horizon_name, sampled, win.sampled_note)
 
 
 def reachable(space: SearchSpace | None, window: PlaneWindow | None) -> F64:

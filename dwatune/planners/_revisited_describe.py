@@ -47,15 +47,14 @@ def revisited_description(
     window = None
     if inp is not None:
         centre = (float(inp.velocity[0]), float(inp.velocity[1]), float(inp.velocity[2]))
-        spans = [_pair(limits.get(k)) for k in ("vx", "vy", "omega")]
+        vx, vy, w = (_pair(limits.get(k)) for k in ("vx", "vy", "omega"))
         lo = hi = None
-        if all(s is not None for s in spans):
-            lo = tuple(s[0] for s in spans if s is not None)
-            hi = tuple(s[1] for s in spans if s is not None)
+        if vx is not None and vy is not None and w is not None:
+            lo, hi = (vx[0], vy[0], w[0]), (vx[1], vy[1], w[1])
         note = (
             "escaping: limits halved, backward motion searched"
             if limits.get("escaping")
             else "vx limited so that the robot can stop at the goal within sim_time"
         )
-        window = DynamicWindow(centre, acc, sim_period, "h", lo, hi, note)  # type: ignore[arg-type]
+        window = DynamicWindow(centre, acc, sim_period, "h", lo, hi, note)
     return WindowDescription(space, view, no_vy, window, braking=acc, rollout_time=p.sim_time)
