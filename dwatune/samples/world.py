@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dwatune.geometry import FloatArray, transform_points
+from dwatune.simulate.raycast import cast_boxes
 
 FOOTPRINT = (0.96, 0.793)  # length along x, width along y of base_link (Ridgeback)
 LASER_MOUNT = (0.3, 0.0, 0.0)  # base_link -> laser
@@ -62,22 +63,7 @@ def footprint_clearance(poses: ArrayLike) -> float:
 def ray_cast(pose: ArrayLike, angles: ArrayLike) -> FloatArray:
     """Distance from ``pose``'s origin to the first obstacle along each of ``angles`` (rad, in
     ``pose``'s frame); ``inf`` where nothing is hit within :data:`RANGE_MAX`."""
-    p = np.asarray(pose, dtype=np.float64)
-    a = p[2] + np.asarray(angles, dtype=np.float64)
-    d = np.stack([np.cos(a), np.sin(a)], -1)[:, None, :]
-    boxes = np.asarray(OBSTACLES)
-    corners = [(0, 1), (2, 1), (2, 3), (0, 3)]
-    starts = np.concatenate([boxes[:, [i, j]] for i, j in corners])
-    ends = np.concatenate([boxes[:, [i, j]] for i, j in corners[1:] + corners[:1]])
-    e = ends - starts
-    w = starts - p[:2]
-    denom = d[..., 0] * e[:, 1] - d[..., 1] * e[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (w[:, 0] * e[:, 1] - w[:, 1] * e[:, 0]) / denom
-        u = (w[:, 0] * d[..., 1] - w[:, 1] * d[..., 0]) / denom
-    hit = (np.abs(denom) > 1e-12) & (t > 0.0) & (u >= 0.0) & (u <= 1.0)
-    r = np.where(hit, t, np.inf).min(axis=1)
-    return np.where(r <= RANGE_MAX, r, np.inf)
+    return cast_boxes(pose, angles, OBSTACLES, RANGE_MAX)
 
 
 def occupancy() -> tuple[tuple[float, float, float], NDArray[np.int8]]:

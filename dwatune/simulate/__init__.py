@@ -1,0 +1,11 @@
+"""Closed-loop simulation: a world, a global planner, a robot, a supervisor and the outcome.
+
+- :mod:`dwatune.simulate.world`: occupancy grids from map_server maps;
+- :mod:`dwatune.simulate.raycast`: simulated laser ranges;
+- :mod:`dwatune.simulate.navfn`: navfn's global plan on the inflated map;
+- :mod:`dwatune.simulate.robot`: the base (kinematics, acceleration limits, realism knobs),
+  its laser and odometry;
+- :mod:`dwatune.simulate.config`: the profile's ``dwatune:`` block;
+- :mod:`dwatune.simulate.metrics`: the outcome of a run;
+- :mod:`dwatune.simulate.run`: :func:`~dwatune.simulate.run.run_simulation`.
+"""
