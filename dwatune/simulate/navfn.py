@@ -1,0 +1,263 @@
+"""navfn's global planner (ros-planning/navigation noetic ``navfn``) on the inflated map.
+
+As ``NavfnROS::makePlan`` does it: the robot's cell is cleared; every cost ``v < 253`` becomes
+``50 + 3 v`` (``COST_NEUTRAL``, ``COST_FACTOR``), capped at 253; unknown (255) becomes 253
+(``allow_unknown``); 253 and 254 become the obstacle value 254, as does the map's outer ring.
+The potential grows from the robot's cell (potential 0) with navfn's planar-wave update (the
+quadratic interpolation between the two lowest 4-neighbours) in its breadth-first priority
+blocks (threshold from 254, raised by 100 when a block empties; blocks of at most 10 000
+cells, further pushes dropped), at most ``max(nx ny / 20, nx + ny)`` cycles, stopping once the
+goal's cell has a potential. The path runs from the goal's cell down the potential to the
+robot (navfn's ``calcPath``, at most ``4 nx`` steps) and is returned robot first.
+
+Where this differs from the original: the path always follows the grid (navfn's fallback
+branch: the lowest of the 8 neighbours, compared as floats; navfn interpolates the gradient
+where every neighbour has a potential), so the poses lie on cell corners
+(``origin + index * resolution``: navfn's ``mapToWorld`` has no half-cell offset). Every pose
+has yaw 0 but the last, which is the goal pose itself, as ``NavfnROS`` appends it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dwatune._jit import kernel
+from dwatune.errors import DwatuneError
+from dwatune.types import F64, Costmap
+
+U8 = NDArray[np.uint8]
+F32 = NDArray[np.float32]
+I64 = NDArray[np.int64]
+
+COST_NEUTRAL = 50
+COST_FACTOR = 3
+COST_OBS = 254
+COST_OBS_ROS = 253
+COST_UNKNOWN_ROS = 255
+POT_HIGH = 1.0e10
+PRIORITYBUFSIZE = 10000
+INVSQRT2 = 0.707106781
+
+
+class NoPathError(DwatuneError):
+    """The global planner finds no path from the start to the goal."""
+
+
+def navfn_costs(costs: U8, allow_unknown: bool = True) -> U8:
+    """navfn's cost array from a costmap's costs (``setCostmap`` and the outer ring of
+    ``setupNavFn``), same shape."""
+    v = costs.astype(np.int64)
+    out = np.full(costs.shape, COST_OBS, dtype=np.int64)
+    free = v < COST_OBS_ROS
+    out[free] = np.minimum(COST_NEUTRAL + COST_FACTOR * v[free], COST_OBS - 1)
+    if allow_unknown:
+        out[v == COST_UNKNOWN_ROS] = COST_OBS - 1
+    out[0, :] = out[-1, :] = out[:, 0] = out[:, -1] = COST_OBS
+    return out.astype(np.uint8)
+
+
+@kernel
+def _push(buf: I64, end: int, n: int, ns: int, pending: NDArray[np.bool_], cost: U8) -> int:
+    if 0 <= n < ns and not pending[n] and cost[n] < COST_OBS and end < PRIORITYBUFSIZE:
+        buf[end] = n
+        pending[n] = True
+        return end + 1
+    return end
+
+
+@kernel
+def _update(
+    n: int, nx: int, ns: int, cost: U8, pot: F32, pending: NDArray[np.bool_],
+    nxt: I64, nxt_end: int, over: I64, over_end: int, cur_t: np.float32,
+) -> tuple[int, int]:  # fmt: skip
+    """navfn's ``updateCell``; returns the new ends of the next and overflow blocks."""
+    left, right, up, down = pot[n - 1], pot[n + 1], pot[n - nx], pot[n + nx]
+    tc = left if left < right else right
+    ta = up if up < down else down
+    if cost[n] >= COST_OBS:
+        return nxt_end, over_end
+    hf = np.float32(cost[n])
+    dc = np.float32(tc - ta)
+    if dc < 0:
+        dc = np.float32(-dc)
+        ta = tc
+    if dc >= hf:
+        new = np.float32(ta + hf)
+    else:
+        d = np.float32(dc / hf)
+        v = np.float32(-0.2301 * d * d + 0.5307 * d + 0.7040)
+        new = np.float32(ta + np.float32(hf * v))
+    if not new < pot[n]:
+        return nxt_end, over_end
+    le = np.float32(INVSQRT2 * np.float32(cost[n - 1]))
+    re = np.float32(INVSQRT2 * np.float32(cost[n + 1]))
+    ue = np.float32(INVSQRT2 * np.float32(cost[n - nx]))
+    de = np.float32(INVSQRT2 * np.float32(cost[n + nx]))
+    pot[n] = new
+    if new < cur_t:
+        if left > np.float32(new + le):
+            nxt_end = _push(nxt, nxt_end, n - 1, ns, pending, cost)
+        if right > np.float32(new + re):
+            nxt_end = _push(nxt, nxt_end, n + 1, ns, pending, cost)
+        if up > np.float32(new + ue):
+            nxt_end = _push(nxt, nxt_end, n - nx, ns, pending, cost)
+        if down > np.float32(new + de):
+            nxt_end = _push(nxt, nxt_end, n + nx, ns, pending, cost)
+    else:
+        if left > np.float32(new + le):
+            over_end = _push(over, over_end, n - 1, ns, pending, cost)
+        if right > np.float32(new + re):
+            over_end = _push(over, over_end, n + 1, ns, pending, cost)
+        if up > np.float32(new + ue):
+            over_end = _push(over, over_end, n - nx, ns, pending, cost)
+        if down > np.float32(new + de):
+            over_end = _push(over, over_end, n + nx, ns, pending, cost)
+    return nxt_end, over_end
+
+
+@kernel
+def _potential_kernel(cost: U8, nx: int, ny: int, source: int, target: int, pot: F32) -> bool:
+    """navfn's ``setupNavFn`` and ``propNavFnDijkstra(cycles, atStart=true)`` from ``source``;
+    True if the cycles did not run out."""
+    ns = nx * ny
+    pot[:] = np.float32(POT_HIGH)
+    pending = np.zeros(ns, np.bool_)
+    cur = np.empty(PRIORITYBUFSIZE, np.int64)
+    nxt = np.empty(PRIORITYBUFSIZE, np.int64)
+    over = np.empty(PRIORITYBUFSIZE, np.int64)
+    cur_end, nxt_end, over_end = 0, 0, 0
+    cur_t = np.float32(COST_OBS)
+    pri_inc = np.float32(2 * COST_NEUTRAL)
+    pot[source] = 0.0
+    cur_end = _push(cur, cur_end, source + 1, ns, pending, cost)
+    cur_end = _push(cur, cur_end, source - 1, ns, pending, cost)
+    cur_end = _push(cur, cur_end, source - nx, ns, pending, cost)
+    cur_end = _push(cur, cur_end, source + nx, ns, pending, cost)
+    cycles = max(nx * ny // 20, nx + ny)
+    cycle = 0
+    while cycle < cycles:
+        if cur_end == 0 and nxt_end == 0:
+            break
+        for i in range(cur_end):
+            pending[cur[i]] = False
+        for i in range(cur_end):
+            nxt_end, over_end = _update(
+                cur[i], nx, ns, cost, pot, pending, nxt, nxt_end, over, over_end, cur_t
+            )
+        cur, nxt = nxt, cur
+        cur_end, nxt_end = nxt_end, 0
+        if cur_end == 0:
+            cur_t = np.float32(cur_t + pri_inc)
+            cur, over = over, cur
+            cur_end, over_end = over_end, 0
+        cycle += 1
+        if pot[target] < POT_HIGH:
+            break
+    return cycle < cycles
+
+
+@kernel
+def _descend_kernel(pot: F32, nx: int, ny: int, start: int, source: int, out: I64) -> int:
+    """Cells from ``start`` down the potential to ``source`` (navfn's grid-following
+    ``calcPath``, at most ``len(out)`` steps); the count, 0 when it fails."""
+    ns = nx * ny
+    stc = start
+    n = 0
+    while n < out.shape[0]:
+        if pot[stc] < COST_NEUTRAL:
+            out[n] = source
+            return n + 1
+        if stc < nx or stc > ns - nx:
+            return 0
+        out[n] = stc
+        n += 1
+        best, best_p = stc, pot[stc]
+        for off in (-nx - 1, -nx, -nx + 1, -1, 1, nx - 1, nx, nx + 1):
+            c = stc + off
+            if pot[c] < best_p:
+                best, best_p = c, pot[c]
+        if best == stc:
+            return 0
+        stc = best
+    return 0
+
+
+def potential(cost: U8, source: tuple[int, int], target: tuple[int, int]) -> F32:
+    """navfn's potential (ny, nx) from ``source`` ``(mx, my)`` on navfn costs ``cost``
+    (:func:`navfn_costs`), grown until ``target`` has one."""
+    c = np.ascontiguousarray(cost, dtype=np.uint8)
+    if c.ndim != 2 or c.shape[0] < 3 or c.shape[1] < 3:
+        msg = f"navfn costs must be (ny, nx) with at least 3 x 3 cells, got {c.shape}"
+        raise ValueError(msg)
+    ny, nx = c.shape
+    for name, (mx, my) in (("source", source), ("target", target)):
+        if not (0 <= mx < nx and 0 <= my < ny):
+            msg = f"{name} cell {(mx, my)} is outside the {nx} x {ny} grid"
+            raise ValueError(msg)
+    pot = np.empty(nx * ny, np.float32)
+    s = source[1] * nx + source[0]
+    t = target[1] * nx + target[0]
+    _potential_kernel(c.reshape(-1), nx, ny, s, t, pot)
+    return pot.reshape(ny, nx)
+
+
+def descend(pot: F32, start: tuple[int, int], source: tuple[int, int]) -> I64:
+    """Cells (K, 2) ``(mx, my)`` from ``start`` down ``pot`` to ``source``; empty if none."""
+    p = np.ascontiguousarray(pot, dtype=np.float32)
+    ny, nx = p.shape
+    out = np.empty(4 * nx, np.int64)
+    k = _descend_kernel(
+        p.reshape(-1), nx, ny, start[1] * nx + start[0], source[1] * nx + source[0], out
+    )
+    flat = out[:k]
+    return np.stack([flat % nx, flat // nx], axis=1)
+
+
+def _cell(costmap: Costmap, x: float, y: float) -> tuple[int, int] | None:
+    return costmap.world_to_cell(x, y)
+
+
+def make_plan(costmap: Costmap, start: F64, goal: F64, allow_unknown: bool = True) -> F64:
+    """navfn's plan (K, 3) from ``start`` to ``goal`` (``[x, y, yaw]`` in ``costmap``'s frame)
+    on the inflated ``costmap``. Raises NoPathError, naming the reason."""
+    s = _cell(costmap, float(start[0]), float(start[1]))
+    g = _cell(costmap, float(goal[0]), float(goal[1]))
+    if s is None or g is None:
+        which = "start" if s is None else "goal"
+        msg = f"the {which} ({start[0] if s is None else goal[0]:g}, "
+        msg += f"{start[1] if s is None else goal[1]:g}) is off the global costmap"
+        raise NoPathError(msg)
+    data = costmap.data.copy()
+    data[s[1], s[0]] = 0  # clearRobotCell
+    cost = navfn_costs(data, allow_unknown)
+    pot = potential(cost, s, g)
+    if not pot[g[1], g[0]] < POT_HIGH:
+        msg = f"no path from ({start[0]:g}, {start[1]:g}) to the goal ({goal[0]:g}, {goal[1]:g})"
+        msg += " on the inflated global costmap"
+        if costmap.data[g[1], g[0]] >= COST_OBS_ROS:
+            msg += " (the goal is within the robot's inscribed radius of an obstacle)"
+        raise NoPathError(msg)
+    cells = descend(pot, g, s)
+    if cells.shape[0] == 0:
+        msg = f"navfn found a potential but no path to the goal ({goal[0]:g}, {goal[1]:g})"
+        raise NoPathError(msg)
+    cells = cells[::-1]
+    res = costmap.resolution
+    xy = np.stack(
+        [costmap.origin_x + cells[:, 0] * res, costmap.origin_y + cells[:, 1] * res], axis=1
+    )
+    plan = np.zeros((xy.shape[0] + 1, 3))
+    plan[:-1, :2] = xy
+    plan[-1] = goal
+    return plan
+
+
+def plan_length(plan: F64) -> float:
+    """The length (m) of a plan's polyline."""
+    if plan.shape[0] < 2:
+        return 0.0
+    return float(np.sum(np.hypot(*np.diff(plan[:, :2], axis=0).T)))
+
+
+__all__ = ["NoPathError", "descend", "make_plan", "navfn_costs", "plan_length", "potential"]
