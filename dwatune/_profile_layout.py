@@ -26,6 +26,7 @@ from dwatune.errors import ProfileError
 from dwatune.params import param_infos
 
 CF = "controller_frequency"
+SIMULATION = "dwatune"
 _INFLATION_KEYS = frozenset({"inflation_radius", "cost_scaling_factor"})
 _OBSTACLE_KEYS = frozenset(
     {"obstacle_range", "raytrace_range", "track_unknown_space", "max_obstacle_height"}
@@ -171,6 +172,8 @@ class Walker:
                 self._emit(f"planner.{key}", value, key, 1)
             elif key == "base_local_planner":
                 self._check_planner(value, key)
+            elif key == SIMULATION:
+                continue  # the simulator's own block (dwatune.simulate.config reads it)
             elif key == "local_costmap":
                 local = value
             else:

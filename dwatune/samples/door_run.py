@@ -30,6 +30,7 @@ from dwatune.samples.world import (
     occupancy,
     ray_cast,
 )
+from dwatune.simulate.robot import integrate, ramp
 
 START_NS = 1_700_000_000 * 1_000_000_000
 STEP_NS = 5_000_000  # integration step: 200 Hz
@@ -153,11 +154,6 @@ def _drive(route: _Route, pose: FloatArray, s: float) -> tuple[FloatArray, bool]
     return np.array([vx, vy, wz if mag >= YAW_TOL / 2 else 0.0]), False
 
 
-def _ramp(current: FloatArray, target: FloatArray, lin: float, rot: float) -> FloatArray:
-    step = np.array([lin, lin, rot])
-    return np.asarray(current + np.clip(target - current, -step, step))
-
-
 def simulate_door_run(rng: np.random.Generator) -> DoorRun:
     """Drive from :data:`START` through the door to :data:`GOAL` and hold there HOLD_S seconds.
 
@@ -243,14 +239,14 @@ def simulate_door_run(rng: np.random.Generator) -> DoorRun:
             wish, done = _drive(route, pose, s)
             if done and reached_ns < 0:
                 reached_ns = t_ns
-            cmd = _ramp(cmd, wish, ACC_CMD * 0.1, ACC_ROT_CMD * 0.1)
+            cmd = ramp(cmd, wish, ACC_CMD * 0.1, ACC_ROT_CMD * 0.1)
             emit("/cmd_vel", t_ns, W.twist, twist=cmd)
         if reached_ns >= 0 and t_ns >= reached_ns + HOLD_S * 1e9:
             break
         if t_ns > MAX_S * 1e9:
             raise RuntimeError(f"the scripted driver did not reach the goal in {MAX_S} s")
-        vel = _ramp(vel, cmd, ACC_BASE * dt, ACC_ROT_BASE * dt)
-        odom = compose(odom, vel * dt)
+        vel = ramp(vel, cmd, ACC_BASE * dt, ACC_ROT_BASE * dt)
+        odom = integrate(odom, vel, dt)
         k += 1
     msgs.sort(key=lambda m: (m[0], m[1]))
     return DoorRun(
