@@ -34,7 +34,7 @@ def test_acceleration_limits_and_integration() -> None:
     # Exact odometry: map -> odom stays the start pose.
     np.testing.assert_allclose(base.map_to_odom, [1.0, 2.0, 0.0], atol=1e-12)
     assert math.hypot(base.pose[0] - 1.0, base.pose[1] - 2.0) > 0.5
-    np.testing.assert_allclose(base.pose, base.odom + [1.0, 2.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(base.pose, base.odom + np.array([1.0, 2.0, 0.0]), atol=1e-12)
 
 
 def test_differential_base_drops_lateral_commands() -> None:

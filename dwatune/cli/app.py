@@ -7,6 +7,7 @@ from typing import Annotated
 import typer
 
 import dwatune.cli.plot_window as plot_window
+import dwatune.cli.simulate as simulate
 from dwatune import __version__
 from dwatune.cli import info, make_sample, planners, plot_replay, profile, replay, tick, ticks
 from dwatune.cli._common import configure_logging
@@ -27,6 +28,7 @@ app.command("planners")(planners.command)
 app.add_typer(profile.app, name="profile")
 app.command("tick")(tick.command)
 app.command("plot-window")(plot_window.command)
+app.command("simulate")(simulate.command)
 
 
 def _version(value: bool) -> None:

@@ -24,7 +24,8 @@ dwatune:
 
 Files are merged in order, a later file's key winning. Without ``kinematics`` the planner's
 parameters decide: ``holonomic_robot`` where the planner has it (TrajectoryPlannerROS),
-else ``differential_drive`` (EBandPlannerROS), else holonomic when ``max_vel_y`` is positive. move_base's root keys (``oscillation_timeout``, ``oscillation_distance``,
+else ``differential_drive`` (EBandPlannerROS), else holonomic when ``max_vel_y`` is positive.
+move_base's root keys (``oscillation_timeout``, ``oscillation_distance``,
 ``planner_frequency``, ``controller_patience``, ``recovery_behavior_enabled``,
 ``clearing_rotation_allowed``) take move_base's defaults when absent.
 """

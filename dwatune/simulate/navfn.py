@@ -218,29 +218,38 @@ def _cell(costmap: Costmap, x: float, y: float) -> tuple[int, int] | None:
     return costmap.world_to_cell(x, y)
 
 
-def make_plan(costmap: Costmap, start: F64, goal: F64, allow_unknown: bool = True) -> F64:
+def make_plan(
+    costmap: Costmap,
+    start: F64,
+    goal: F64,
+    allow_unknown: bool = True,
+    shown: tuple[F64, F64] | None = None,
+) -> F64:
     """navfn's plan (K, 3) from ``start`` to ``goal`` (``[x, y, yaw]`` in ``costmap``'s frame)
-    on the inflated ``costmap``. Raises NoPathError, naming the reason."""
+    on the inflated ``costmap``. Raises NoPathError, naming the reason and the start and goal
+    (as ``shown``, e.g. in another frame, when given)."""
+    show_start, show_goal = (start, goal) if shown is None else shown
     s = _cell(costmap, float(start[0]), float(start[1]))
     g = _cell(costmap, float(goal[0]), float(goal[1]))
     if s is None or g is None:
-        which = "start" if s is None else "goal"
-        msg = f"the {which} ({start[0] if s is None else goal[0]:g}, "
-        msg += f"{start[1] if s is None else goal[1]:g}) is off the global costmap"
+        which, p = ("start", show_start) if s is None else ("goal", show_goal)
+        msg = f"the {which} ({p[0]:g}, {p[1]:g}) is off the global costmap"
         raise NoPathError(msg)
     data = costmap.data.copy()
     data[s[1], s[0]] = 0  # clearRobotCell
     cost = navfn_costs(data, allow_unknown)
     pot = potential(cost, s, g)
     if not pot[g[1], g[0]] < POT_HIGH:
-        msg = f"no path from ({start[0]:g}, {start[1]:g}) to the goal ({goal[0]:g}, {goal[1]:g})"
+        msg = f"no path from ({show_start[0]:g}, {show_start[1]:g}) to the goal"
+        msg += f" ({show_goal[0]:g}, {show_goal[1]:g})"
         msg += " on the inflated global costmap"
         if costmap.data[g[1], g[0]] >= COST_OBS_ROS:
             msg += " (the goal is within the robot's inscribed radius of an obstacle)"
         raise NoPathError(msg)
     cells = descend(pot, g, s)
     if cells.shape[0] == 0:
-        msg = f"navfn found a potential but no path to the goal ({goal[0]:g}, {goal[1]:g})"
+        msg = f"navfn found a potential but no path to the goal ({show_goal[0]:g},"
+        msg += f" {show_goal[1]:g})"
         raise NoPathError(msg)
     cells = cells[::-1]
     res = costmap.resolution
