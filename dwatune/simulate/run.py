@@ -24,6 +24,7 @@ whenever move_base would replan); a failed replan keeps the previous plan.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -68,11 +69,14 @@ class Trace:
 
 @dataclass(frozen=True, slots=True)
 class SimulationResult:
-    """A finished run: its outcome, the per-tick trace and the first global plan (map)."""
+    """A finished run: its outcome, the per-tick trace, the first global plan (map) and the
+    wall seconds spent in each part (``scan``, ``costmap``, ``planning``, ``global_planner``,
+    ``total``)."""
 
     outcome: Outcome
     trace: Trace
     plan: F64
+    timings: dict[str, float]
 
 
 @dataclass(slots=True)
@@ -88,11 +92,17 @@ class Loop:
     plan: F64
     plan_id: int = 0
     scan: Scan | None = None
+    timings: dict[str, float] = field(
+        default_factory=lambda: dict.fromkeys(
+            ("scan", "costmap", "planning", "global_planner"), 0.0
+        )
+    )
 
 
 def control_tick(loop: Loop, time_ns: int) -> Decision:
     """One planning cycle: update the local costmap from the latest scan at the odometry pose,
     move the plan into ``odom`` with the current ``map -> odom`` and ask the planner."""
+    t0 = time.perf_counter()
     odom_pose = loop.base.odom.copy()
     scans = [loop.scan] if loop.scan is not None else []
     costmap = loop.local.update(odom_pose, scans, time_ns)
@@ -100,7 +110,11 @@ def control_tick(loop: Loop, time_ns: int) -> Decision:
     inp = PlannerInput(
         costmap, odom_pose, loop.base.measured.copy(), plan_odom, time_ns, loop.plan_id
     )
-    return loop.planner.plan(inp)
+    t1 = time.perf_counter()
+    decision = loop.planner.plan(inp)
+    loop.timings["costmap"] += t1 - t0
+    loop.timings["planning"] += time.perf_counter() - t1
+    return decision
 
 
 def simulated_scan(loop: Loop, time_ns: int) -> Scan:
@@ -203,6 +217,7 @@ def _drive(
     loop: Loop, gcm: Costmap, goal: F64, body: Footprint, timeout_s: float, recovery: bool,
     reference: float, first_plan: F64,
 ) -> SimulationResult:  # fmt: skip
+    wall = time.perf_counter()
     cfg, base = loop.config, loop.base
     sup = cfg.supervisor
     step_ns = round(cfg.base.step_s * 1e9)
@@ -233,7 +248,9 @@ def _drive(
         t_ns = k * step_ns
         t = t_ns / 1e9
         if k % per_scan == 0:
+            t0 = time.perf_counter()
             loop.scan = simulated_scan(loop, t_ns)
+            loop.timings["scan"] += time.perf_counter() - t0
         if k % per_tick == 0:
             if poses:
                 clear = distance.along(body, loop.world.to_grid(np.asarray(poses)))
@@ -316,16 +333,20 @@ def _drive(
         status, reason, time_s, path_len, min_clear, acc, jerk, acc_w, jerk_w, recoveries,
         len(trace.time_s), reference, barn_score(status == "succeeded", time_s, reference),
     )  # fmt: skip
-    return SimulationResult(outcome, trace, first_plan)
+    timings = {**loop.timings, "total": time.perf_counter() - wall}
+    return SimulationResult(outcome, trace, first_plan, timings)
 
 
 def _replan(loop: Loop, gcm: Costmap, goal: F64) -> None:
     """A new global plan from the true pose (move_base's planner sees the localised pose); a
     failure keeps the previous plan."""
+    t0 = time.perf_counter()
     try:
         plan = _plan(loop.world, gcm, loop.base.pose, goal)
     except DwatuneError:
         return
+    finally:
+        loop.timings["global_planner"] += time.perf_counter() - t0
     plan[-1] = goal
     loop.plan = plan
     loop.plan_id += 1
