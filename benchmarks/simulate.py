@@ -65,7 +65,7 @@ def main() -> None:
         o = result.outcome
         best = max(rates)
         share = shares[rates.index(best)]
-        print(f"\n{label}: outcome {o.status} at {o.time_s:.2f} s ({o.reason})")
+        print(f"\n{label}: {o.status} at {o.time_s:.2f} s, {o.path_length_m:.2f} m ({o.reason})")
         print(f"  simulated s per wall s: best {best:.1f}, median {statistics.median(rates):.1f},")
         print(f"  worst {min(rates):.1f}; target 50")
         parts = ", ".join(f"{p} {100 * share[p]:.0f}%" for p in PARTS)

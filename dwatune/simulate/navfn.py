@@ -85,15 +85,16 @@ def _update(
     if dc >= hf:
         new = np.float32(ta + hf)
     else:
-        d = np.float32(dc / hf)
+        # In double, as the C++ (its constants are doubles), however numpy promotes float32.
+        d = float(np.float32(dc / hf))
         v = np.float32(-0.2301 * d * d + 0.5307 * d + 0.7040)
         new = np.float32(ta + np.float32(hf * v))
     if not new < pot[n]:
         return nxt_end, over_end
-    le = np.float32(INVSQRT2 * np.float32(cost[n - 1]))
-    re = np.float32(INVSQRT2 * np.float32(cost[n + 1]))
-    ue = np.float32(INVSQRT2 * np.float32(cost[n - nx]))
-    de = np.float32(INVSQRT2 * np.float32(cost[n + nx]))
+    le = np.float32(INVSQRT2 * float(cost[n - 1]))
+    re = np.float32(INVSQRT2 * float(cost[n + 1]))
+    ue = np.float32(INVSQRT2 * float(cost[n - nx]))
+    de = np.float32(INVSQRT2 * float(cost[n + nx]))
     pot[n] = new
     if new < cur_t:
         if left > np.float32(new + le):
