@@ -2,7 +2,8 @@
 time goes (scan casting, local costmap, local planning, navfn).
 
 The robot is BARN's Jackal (``profiles/jackal_sim.yaml``) with the benchmark's costmap files,
-driven by ``--planner`` (default ``dwa`` with its defaults: no planner file) for ``--seconds``
+driven by ``--planner`` (default ``dwa`` with its defaults, no planner file, but for
+``max_vel_y = min_vel_y = 0``, as a differential robot sets them) for ``--seconds``
 simulated seconds (the run stops earlier if it ends), best and median of ``--repeat``, twice:
 with the benchmark's ``move_base_params.yaml`` (navfn replanned at 20 Hz) and with move_base's
 default ``planner_frequency`` of 0 (a plan at the start and on failures). The first run of
@@ -50,11 +51,14 @@ def main() -> None:
         "move_base defaults (planner_frequency 0)": common,
     }
     print(f"{sc['name']}, {args.planner}, {args.seconds:g} simulated s, best of {args.repeat}")
+    sets = (
+        ["DWAPlannerROS.max_vel_y=0", "DWAPlannerROS.min_vel_y=0"] if args.planner == "dwa" else []
+    )
     for label, files in setups.items():
         rates, shares = [], []
         for i in range(args.repeat + 1):
             result = run_simulation(
-                world, sc["start"], sc["goal"], args.planner, [*files, jackal],
+                world, sc["start"], sc["goal"], args.planner, [*files, jackal], sets,
                 timeout_s=args.seconds, reference_length_m=sc["path_length"],
             )  # fmt: skip
             if i == 0:
