@@ -1,7 +1,7 @@
 """Simulated seconds per wall second of ``dwatune simulate`` on one BARN world, and where the
 time goes (scan casting, local costmap, local planning, navfn).
 
-The robot is BARN's Jackal (``profiles/jackal_sim.yaml``) with the benchmark's costmap files,
+The robot is BARN's Jackal (``profiles/sim/jackal.yaml``) with the benchmark's costmap files,
 driven by ``--planner`` (default ``dwa`` with its defaults, no planner file, but for
 ``max_vel_y = min_vel_y = 0``, as a differential robot sets them) for ``--seconds``
 simulated seconds (the run stops earlier if it ends), best and median of ``--repeat``, twice:
@@ -45,7 +45,7 @@ def main() -> None:
     world = load_map(args.barn / sc["map"])
     params = args.barn / "params"
     common = [params / f"{n}_params.yaml" for n in ("costmap_common", "local_costmap")]
-    jackal = HERE.parent / "profiles" / "jackal_sim.yaml"
+    jackal = HERE.parent / "profiles" / "sim" / "jackal.yaml"
     setups = {
         "BARN move_base (planner_frequency 20)": [*common, params / "move_base_params.yaml"],
         "move_base defaults (planner_frequency 0)": common,

@@ -118,17 +118,17 @@ def test_bad_dwatune_block(tmp_path: Path, block: str, match: str) -> None:
 
 
 def test_shipped_sim_profiles_are_read_without_warnings() -> None:
-    for name in ("ridgeback_sim.yaml", "jackal_sim.yaml"):
-        path = ROOT / "profiles" / name
+    for name in ("ridgeback.yaml", "jackal.yaml"):
+        path = ROOT / "profiles" / "sim" / name
         prof = resolve_profile(DWAParams, [ROOT / "profiles" / "ridgeback_dwa.yaml", path])
         assert not [w for w in prof.warnings if "dwatune" in w]
-    jackal = sim_config([ROOT / "profiles" / "jackal_sim.yaml"], TrajectoryParams())
+    jackal = sim_config([ROOT / "profiles" / "sim" / "jackal.yaml"], TrajectoryParams())
     assert (jackal.base.kinematics, jackal.laser.beams, jackal.laser.range_max) == (
         "differential",
         720,
         30.0,
     )
     assert jackal.laser.fov_deg == 270.0
-    ridgeback = sim_config([ROOT / "profiles" / "ridgeback_sim.yaml"], DWAParams())
+    ridgeback = sim_config([ROOT / "profiles" / "sim" / "ridgeback.yaml"], DWAParams())
     assert ridgeback.base.kinematics == "holonomic"
     assert ridgeback.laser.pose == (0.3, 0.0, 0.0)

@@ -17,7 +17,10 @@ from dwatune.simulate.run import PlacementError, run_simulation
 from dwatune.simulate.world import OccupancyMap, load_map
 
 ROOT = Path(__file__).resolve().parents[1]
-RIDGEBACK_DWA = [ROOT / "profiles" / "ridgeback_dwa.yaml", ROOT / "profiles" / "ridgeback_sim.yaml"]
+RIDGEBACK_DWA = [
+    ROOT / "profiles" / "ridgeback_dwa.yaml",
+    ROOT / "profiles" / "sim" / "ridgeback.yaml",
+]
 STRAIGHT = "tests.plugins.straight:StraightPlanner"
 
 
