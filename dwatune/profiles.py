@@ -254,6 +254,15 @@ def _footprint(costmap: CostmapParams, chosen: dict[str, Assignment]) -> Footpri
         raise ProfileError(msg) from err
 
 
+#: TrajectoryPlanner at one sample: its step (max - min) / (samples - 1) is infinite.
+_ONE_SAMPLE = {
+    "vx_samples": "1 is degenerate: the original's step (max - min) / 0 is infinite, so only"
+    " the window's lowest vx is sampled",
+    "vtheta_samples": "1 is degenerate: the original's step (max - min) / 0 is infinite, so only"
+    " w = 0 moves forward, and an in-place turn is never chosen (its test |w| > step fails)",
+}
+
+
 def _with_notes(
     ns: str, entries: list[ResolvedParam], params: Any, costmap: CostmapParams
 ) -> list[ResolvedParam]:
@@ -270,6 +279,8 @@ def _with_notes(
             extra = "it is 0 here"
         elif field == "max_rotational_vel" and e.value != getattr(params, "max_vel_theta", None):
             extra = f"max_vel_theta is {params.max_vel_theta:g}"
+        elif field in _ONE_SAMPLE and ns == "TrajectoryPlannerROS" and e.value == 1:
+            extra = _ONE_SAMPLE[field]
         if extra:
             e = ResolvedParam(
                 e.name,

@@ -53,9 +53,9 @@ def test_registered_and_named() -> None:
 
 
 @pytest.mark.parametrize("key", ["vx_samples", "vtheta_samples"])
-def test_one_sample_is_rejected(key: str) -> None:
+def test_no_sample_is_rejected(key: str) -> None:
     with pytest.raises(PlannerError, match=key):
-        _planner(**{key: 1})
+        _planner(**{key: 0})
 
 
 def test_candidate_order_on_a_free_map() -> None:
@@ -357,8 +357,8 @@ _params = st.fixed_dictionaries(
         "heading_scoring": st.booleans(),
         "simple_attractor": st.booleans(),
         "min_vel_x": st.sampled_from([0.0, 0.1]),
-        "vx_samples": st.integers(2, 4),
-        "vtheta_samples": st.integers(2, 5),
+        "vx_samples": st.integers(1, 4),  # 1: the original's infinite step (planners.md)
+        "vtheta_samples": st.integers(1, 5),
         "sim_time": st.sampled_from([0.6, 1.0]),
         "sim_granularity": st.sampled_from([0.05, 0.1]),
         "angular_sim_granularity": st.sampled_from([0.05, 0.1]),

@@ -87,9 +87,21 @@ def sampling_window(
     vx_min = max(p.min_vel_x, vx - p.acc_lim_x * horizon)
     w_max = min(p.max_vel_theta, w + p.acc_lim_theta * horizon)
     w_min = max(p.min_vel_theta, w - p.acc_lim_theta * horizon)
-    dvx = (vx_max - vx_min) / (p.vx_samples - 1)
-    dw = (w_max - w_min) / (p.vtheta_samples - 1)
+    dvx = _step(vx_max - vx_min, p.vx_samples)
+    dw = _step(w_max - w_min, p.vtheta_samples)
     return Window(vx_min, vx_max, w_min, w_max, dvx, dw)
+
+
+def _step(span: float, samples: int) -> float:
+    """``span / (samples - 1)`` as the original's double division does it.
+
+    With one sample (the ``.cfg`` allows it) the step is +-inf, or NaN for an empty span; the
+    original then keeps the window's lowest value alone, and its in-place test
+    ``|w| > dvtheta`` is never true (unless the window is inverted and the step -inf).
+    """
+    if samples > 1:
+        return span / (samples - 1)
+    return math.copysign(math.inf, span) if span != 0.0 else math.nan
 
 
 def candidates(

@@ -74,9 +74,9 @@ class TrajectoryPlanner:
     def __init__(self, config: PlannerConfig[TrajectoryParams], keep_rollouts: bool = False):
         p = config.params
         for key in ("vx_samples", "vtheta_samples"):
-            if getattr(p, key) < 2:
+            if getattr(p, key) < 1:
                 msg = (
-                    f"{TrajectoryParams.NAMESPACE}/{key} must be at least 2, got {getattr(p, key)}"
+                    f"{TrajectoryParams.NAMESPACE}/{key} must be at least 1, got {getattr(p, key)}"
                 )
                 raise PlannerError(msg)
         for key in ("sim_granularity", "angular_sim_granularity"):

@@ -161,8 +161,9 @@ class ReferenceTP:
         vx_min = max(p.min_vel_x, vx0 - p.acc_lim_x * horizon)
         w_max = min(p.max_vel_theta, w0 + p.acc_lim_theta * horizon)
         w_min = max(p.min_vel_theta, w0 - p.acc_lim_theta * horizon)
-        dvx = (vx_max - vx_min) / (p.vx_samples - 1)
-        dw = (w_max - w_min) / (p.vtheta_samples - 1)
+        with np.errstate(divide="ignore", invalid="ignore"):  # one sample: C's x / 0.0
+            dvx = float(np.float64(vx_max - vx_min) / np.float64(p.vx_samples - 1))
+            dw = float(np.float64(w_max - w_min) / np.float64(p.vtheta_samples - 1))
         tried: list[Result] = []
         best = -1
 
