@@ -249,6 +249,13 @@ class EBandParams:
         note="dwatune option: the holonomic controller scales by |a_w| / limit, amplifying an"
         " acceleration beyond the limit (reproduced); true scales by limit / |a_w|",
     )
+    fix_zero_speed_nan: bool = param(
+        True,
+        note="dwatune option, true by default: a zero translation stays 0. The original's"
+        " holonomic limitTwist scales it by min_vel_lin / 0 and commands NaN vx, vy (NaN from"
+        " then on, through the velocity it keeps) unless in_place_trans_vel > 0; false"
+        " reproduces that",
+    )
 
 
 @dataclass(frozen=True, slots=True)

@@ -5,6 +5,9 @@ by what each bubble allows for braking, integrated at ``Ctrl_Rate`` into an inte
 that lives in the band (odom) frame and is kept between ticks. Distances in (x, y, th) use
 th R_c as the angular length. The rotational acceleration limit divides the wrong way round, so
 an |a_w| beyond its limit amplifies the whole acceleration (reproduced; ``fix_rot_acc_limit``).
+A zero translation meets the minimum speed as ``min_vel_lin / 0``: the original commands NaN
+vx, vy and keeps NaN in its velocity from then on; dwatune keeps 0 unless ``fix_zero_speed_nan``
+is false.
 """
 
 from __future__ import annotations
@@ -109,9 +112,14 @@ def _limit(t: Twist, p: EBandParams) -> Twist:
     over = lin / p.max_vel_lin
     if over > 1.0:
         x, y, w = x / over, y / over, w / over
-    # A zero speed stays zero (the original multiplies it by an infinite undershoot: NaN).
-    if lin > 0.0 and p.min_vel_lin / lin > 1.0:
+    if lin > 0.0:
         under = p.min_vel_lin / lin
+    elif p.fix_zero_speed_nan:
+        under = 0.0  # a zero speed stays zero
+    else:
+        # The original's min_vel_lin / 0.0: +inf, so 0 * inf = NaN below (0 / 0 is NaN, not > 1).
+        under = math.inf if p.min_vel_lin > 0.0 else math.nan
+    if under > 1.0:
         x, y = x * under, y * under
     if abs(w) > p.max_vel_th:
         k = p.max_vel_th / abs(w)
