@@ -8,6 +8,7 @@ parameters are resolved by the profile loader with the file's values as one laye
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -175,8 +176,16 @@ def load_tick_file(path: Path) -> TickFile:
         velocity=_vector(path, doc, "velocity", [0.0, 0.0, 0.0]),
         plan=_plan(path, doc.get("plan")),
         time_ns=int(doc.get("time_ns", 0)),
+        reset_costmap=functools.partial(_cleared, costmap),
     )
     return TickFile(path, inp, merged)
+
+
+def _cleared(costmap: Costmap) -> Costmap:
+    """A reset of the tick's costmap (eband's setPlan retry): every cell free, for the rest of
+    this one cycle; the next tick file carries the costmap rebuilt from the scans."""
+    zeros = np.zeros_like(costmap.data)
+    return Costmap(zeros, costmap.resolution, costmap.origin_x, costmap.origin_y, costmap.frame_id)
 
 
 def run_tick(

@@ -7,6 +7,7 @@ otherwise; poses are ``[x, y, yaw]`` and twists ``[vx, vy, omega]`` (the twist i
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import IntEnum, StrEnum
 from typing import Any
@@ -181,6 +182,8 @@ class PlannerInput:
     plan it came from: a planner treats a new id as a new plan (move_base's setPlan, called only
     when the global planner publishes), since one plan moved into the odom frame with a moving
     map -> odom changes from tick to tick; with None, a plan of other contents is a new plan.
+    ``reset_costmap``, when given, clears the costmap as ``Costmap2DROS::resetLayers`` does and
+    returns the cleared one (eband's setPlan calls it before its one retry); None: no reset.
     """
 
     costmap: Costmap
@@ -189,6 +192,7 @@ class PlannerInput:
     plan: F64 | None
     time_ns: int = 0
     plan_id: int | None = None
+    reset_costmap: Callable[[], Costmap] | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         _vector("pose", self.pose)

@@ -58,7 +58,8 @@ def test_open_corridor_gives_a_straight_command(corridor, planner):
     assert result.summary["no_valid_trajectory"] == 0
 
 
-@pytest.mark.parametrize("planner", list(PROFILES))
+# eband drives on the costmap its setPlan retry cleared, as the original: test_eband_reset.py.
+@pytest.mark.parametrize("planner", [p for p in PROFILES if p != "eband"])
 def test_a_wall_across_the_corridor_gives_no_forward_motion(blocked, planner):
     ticks = run_replay([blocked], planner, [PROFILES[planner]]).ticks
     assert len(ticks) == 41
@@ -175,7 +176,8 @@ def test_cli_writes_every_file(tmp_path, corridor):
 
 def test_plot_replay_draws_from_the_files(tmp_path, blocked):
     out = tmp_path / "run"
-    # eband cannot build its band through the wall: every tick has no valid trajectory.
+    # eband cannot build its band through the wall: it drives on the costmap its setPlan retry
+    # cleared, and has no valid trajectory whenever the next update marks the wall again.
     replay = run(
         "replay", blocked, "--planner", "eband", "--profile", PROFILES["eband"], "--out", out
     )
@@ -188,7 +190,7 @@ def test_plot_replay_draws_from_the_files(tmp_path, blocked):
     fig = replay_figure(read_run(out))
     ticks = pd.read_parquet(out / "ticks.parquet")
     no_valid = int((ticks["status"] == "no_valid_trajectory").sum())
-    assert no_valid == len(ticks) == 41
+    assert 0 < no_valid < len(ticks) == 41
     marked = [
         c for ax in fig.axes[:3] for c in ax.collections if c.get_label() == "no valid trajectory"
     ]

@@ -150,6 +150,9 @@ def _print_summary(result: ReplayResult, folder: Path) -> None:
         f"predicted collisions {s['predicted_collisions']}, "
         f"min clearance {_fmt(s['min_clearance_m'])} m"
     )
+    if s.get("costmap_resets"):
+        resets = s["costmap_resets"]
+        stdout.print(f"costmap resets {resets} (eband's setPlan retry, on a cleared costmap)")
     table = Table(show_edge=False, pad_edge=False)
     for col in ("axis", "mean", "std", "min", "max", "rec ticks", "RMSE", "Pearson r"):
         table.add_column(col, justify="left" if col == "axis" else "right")

@@ -15,6 +15,14 @@ One update (``LayeredCostmap::updateMap`` at the robot pose):
    own grid and is maxed in, and the inflation runs on the master from the 254 cells of the box
    grown by ``R`` cells. Cells outside the bounds keep their last value, as in the original.
 
+``reset`` is ``Costmap2DROS::resetLayers`` (eband's setPlan retry calls it): the master grid
+and the obstacle layer's grid go back to their default value (free, or unknown with
+``track_unknown_space``); the inflation layer keeps no grid and its reset leaves its bounds as
+they were (its parameters are unchanged, so no full reinflation is asked for). The cleared grid
+is the costmap until the next due update, which marks the obstacles again from the scans then
+current and rebuilds the cells inside its bounds; cells outside them stay cleared, as in the
+original.
+
 Updates are throttled like the map update thread's ``ros::Rate`` of ``update_frequency``: the
 first call updates and starts the schedule; a later call updates when the next period is due
 (an update more than a full period late restarts the schedule from its own time) and otherwise
@@ -113,6 +121,15 @@ class LocalCostmap:
             return self._costmap
         self._costmap = self._cycle(pose, scans)
         self._schedule(time_ns)
+        return self._costmap
+
+    def reset(self) -> Costmap:
+        """Clear the master grid and the obstacle layer (see the module docstring); return the
+        cleared costmap, which :meth:`update` returns until its next update is due."""
+        self._master.fill(self.default)
+        self._obstacles.grid.fill(self._obstacles.default)
+        ox, oy = self._origin
+        self._costmap = Costmap(self._master.copy(), self.params.resolution, ox, oy, self.frame_id)
         return self._costmap
 
     def _schedule(self, now: int) -> None:

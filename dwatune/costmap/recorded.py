@@ -203,6 +203,21 @@ class RecordedCostmaps:
             self._index = i
         return self._costmap
 
+    def reset(self) -> Costmap:
+        """``resetLayers`` on the recorded costmap: the last one returned, every cell free; it
+        stays the costmap until the next recorded message, the robot's next map update.
+
+        Raises:
+            RecordingError: No costmap was returned yet.
+        """
+        if self._costmap is None:
+            msg = f"{self._name}: no local costmap to reset yet"
+            raise RecordingError(msg)
+        c = self._costmap
+        cleared = np.zeros_like(c.data)
+        self._costmap = Costmap(cleared, c.resolution, c.origin_x, c.origin_y, c.frame_id)
+        return self._costmap
+
     def update(self, pose: F64, scans: Sequence[Scan], time_ns: int) -> Costmap:
         """:meth:`at` ``time_ns``: the same call as :meth:`LocalCostmap.update`; the pose and the
         scans are not used."""

@@ -28,7 +28,7 @@ from dwatune.recording import ReadOptions, Recording, open_recording
 from dwatune.recording.ticks import TickGrid, grid_frames, tick_grid
 from dwatune.recording.windows import ScanWindows
 from dwatune.replay.clearance import ObstacleDistance, constant_velocity_rollout
-from dwatune.types import Decision, DecisionStatus, Frame, PlannerInput, SampleStatus
+from dwatune.types import Costmap, Decision, DecisionStatus, Frame, PlannerInput, SampleStatus
 
 log = logging.getLogger(__name__)
 
@@ -128,16 +128,22 @@ class Replay:
             plan, plan_id = (
                 (None, None) if frame.plan is None else (frame.plan.poses, frame.plan.time_ns)
             )
-            inp = PlannerInput(costmap, frame.pose, frame.velocity, plan, frame.time_ns, plan_id)
+            # eband's setPlan retry clears the costmap the replay owns (resetLayers).
+            resets: list[bool] = []
+            reset = functools.partial(_reset_costmap, source, resets)
+            inp = PlannerInput(
+                costmap, frame.pose, frame.velocity, plan, frame.time_ns, plan_id, reset
+            )
             if self.warm_up is not None:
                 # A throwaway planner compiles (or loads) the numba kernels, so that neither the
                 # real planner's state nor the first tick's planning time carries that cost.
-                self.warm_up.plan(inp)
+                self.warm_up.plan(dataclasses.replace(inp, reset_costmap=None))
                 self.warm_up = None
             t1 = time.perf_counter()
             decision = self.planner.plan(inp)
             plan_s = time.perf_counter() - t1
             row = _row(rec, frame, decision, distance, profile, costmap_s, plan_s)
+            row["costmap_reset"] = bool(resets)
             yield TickResult(row, frame, inp, decision)
 
     def _frames(self, grid: TickGrid) -> Iterator[Frame]:
@@ -165,6 +171,12 @@ class Replay:
                 if opts.plan == "recorded":
                     seen["plan"] = windows.plan(_plans_seen(rec, grid, ticks))
                 yield from grid_frames(dataclasses.replace(rec, **seen), grid, ticks, **kwargs)
+
+
+def _reset_costmap(source: LocalCostmap | RecordedCostmaps, resets: list[bool]) -> Costmap:
+    """Clear ``source`` as ``resetLayers`` does, note it in ``resets``, return the cleared map."""
+    resets.append(True)
+    return source.reset()
 
 
 def _plans_seen(rec: Recording, grid: TickGrid, ticks: range) -> range:

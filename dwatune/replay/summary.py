@@ -48,6 +48,8 @@ def summarize(ticks: pd.DataFrame, stale_odometry_s: float = 0.2) -> dict[str, A
     out["no_valid_trajectory"] = int((status == "no_valid_trajectory").sum())
     out["no_valid_share"] = out["no_valid_trajectory"] / n
     out["goal_reached"] = int((status == "goal_reached").sum())
+    if "costmap_reset" in ticks:
+        out["costmap_resets"] = int(ticks["costmap_reset"].sum())
     out["predicted_collisions"] = int(ticks["predicted_collision"].sum())
     out["actual_collisions"] = int(ticks["actual_collision"].sum())
     clear = ticks["clearance_m"].to_numpy(dtype=float)

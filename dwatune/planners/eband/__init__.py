@@ -7,6 +7,17 @@ a command. A plan is set (setPlan: window, bubbles, refinement, one optimisation
 new one (a new ``plan_id``, or without one other contents), and again after a failed tick, as
 move_base re-plans after a controller failure.
 Once the goal is reached the planner stays done until a new plan, as move_base stops calling it.
+
+setPlan's retry (``EBandPlannerROS::setPlan``): when the band cannot be built from the plan (a
+frame in a lethal or inscribed cell, or a gap that cannot be closed), the wrapper clears the
+local costmap (``Costmap2DROS::resetLayers``: the master grid and every layer back to their
+default value) and tries once more. The retry, and the rest of that cycle, read the cleared
+master grid, so the original drives; the next costmap update marks the obstacles again from the
+scans, the next cycle's optimisation fails on them, move_base re-plans, and the cycle after
+resets again: drive, fail, drive, fail. Here the reset is ``PlannerInput.reset_costmap`` (the
+replay's costmap, or the tick file's); the retry runs on the costmap it returns, and the
+decisions of that tick carry ``extras["costmap_reset"] = True``. Without it (None), a failed
+setPlan fails the tick. An empty plan window fails without a reset, as in the original.
 """
 
 from __future__ import annotations
@@ -148,33 +159,52 @@ class EBandPlanner:
         plan = inp.plan
         if plan is None or plan.shape[0] == 0:
             return self._decision(DecisionStatus.NO_PLAN, "no_plan")
-        band = ElasticBand(CostField(inp.costmap, self.params.costmap_weight), self.settings)
+        band = self._band_on(inp.costmap)
         key = plan_key(inp)
+        reset = False
         if key != self._plan_key or self._stale:
             self._plan_key = key
-            if not self._set_plan(band, plan, inp):
-                return self._fail()
+            ok, band, reset = self._set_plan(band, plan, inp)
+            if not ok:
+                return self._fail(reset)
         elif self._goal_reached:
             return self._decision(DecisionStatus.GOAL_REACHED, "goal_reached")
         current = self._update_band(band, plan, inp)
         if current is None:
-            return self._fail()
-        return self._control(current)
+            return self._fail(reset)
+        return self._control(current, reset)
 
-    def _set_plan(self, band: ElasticBand, plan: F64, inp: PlannerInput) -> bool:
-        """setPlan: the window from the plan's start, bubbles, refinement, one optimisation."""
+    def _band_on(self, costmap: Costmap) -> ElasticBand:
+        return ElasticBand(CostField(costmap, self.params.costmap_weight), self.settings)
+
+    def _set_plan(
+        self, band: ElasticBand, plan: F64, inp: PlannerInput
+    ) -> tuple[bool, ElasticBand, bool]:
+        """setPlan: the window from the plan's start, bubbles, refinement, one optimisation.
+
+        Returns (success, the band operations to use for the rest of the tick, whether the
+        costmap was reset for the retry).
+        """
         k = int(plan.shape[0])
         frames, counts = plan_window(plan, inp.pose, inp.costmap, (k, k))
-        new = band.set_plan(frames.tolist()) if frames.shape[0] else None
-        if new is None:
+        if frames.shape[0] == 0:
             self._band = None  # move_base aborts here; no band is in use until the next plan
-            return False
+            return False, band, False
+        new = band.set_plan(frames.tolist())
+        reset = False
+        if new is None and inp.reset_costmap is not None:
+            reset = True  # resetLayers(), then the same transformed plan once more
+            band = self._band_on(inp.reset_costmap())
+            new = band.set_plan(frames.tolist())
+        if new is None:
+            self._band = None
+            return False, band, reset
         self._band = new
         self._counts = counts
         band.optimize(self._band)  # the wrapper ignores this result
         self._goal_reached = False
         self._stale = False
-        return True
+        return True, band, reset
 
     def _update_band(self, band: ElasticBand, plan: F64, inp: PlannerInput) -> list[Bubble] | None:
         """Connect the robot, append frames newly in the window, optimise (in that order).
@@ -203,7 +233,7 @@ class EBandPlanner:
             self._counts = counts
         return self._band if band.optimize(self._band) else None
 
-    def _control(self, band: list[Bubble]) -> Decision:
+    def _control(self, band: list[Bubble], reset: bool) -> Decision:
         p = self.params
         if p.differential_drive:
             cmd = differential_command(band, p, self._final_turn)
@@ -218,27 +248,31 @@ class EBandPlanner:
             mode = "goal_reached" if goal_reached else "band"
         self._goal_reached = goal_reached
         if goal_reached:
-            return self._decision(DecisionStatus.GOAL_REACHED, "goal_reached")
-        return self._decision(DecisionStatus.OK, mode, command)
+            return self._decision(DecisionStatus.GOAL_REACHED, "goal_reached", reset=reset)
+        return self._decision(DecisionStatus.OK, mode, command, reset)
 
-    def _fail(self) -> Decision:
+    def _fail(self, reset: bool = False) -> Decision:
         self._stale = True
-        return self._decision(DecisionStatus.NO_VALID_TRAJECTORY, "band")
+        return self._decision(DecisionStatus.NO_VALID_TRAJECTORY, "band", reset=reset)
 
     def _decision(
         self,
         status: DecisionStatus,
         mode: str,
         command: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        reset: bool = False,
     ) -> Decision:
         bubbles = np.array(
             [(b[0], b[1], b[3]) for b in self._band or ()], dtype=np.float64
         ).reshape(-1, 3)
+        extras: dict[str, Any] = {"bubbles": bubbles}
+        if reset:
+            extras["costmap_reset"] = True
         return Decision(
             command=np.array(command, dtype=np.float64),
             status=status,
             mode=mode,
-            extras={"bubbles": bubbles},
+            extras=extras,
         )
 
     def describe(
