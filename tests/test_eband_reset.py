@@ -19,12 +19,13 @@ import yaml
 from typer.testing import CliRunner
 
 from dwatune.cli.app import app
-from dwatune.costmap import LocalCostmap
+from dwatune.costmap import LocalCostmap, RecordedCostmaps
 from dwatune.costmap.params import CostmapParams
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.eband import EBandPlanner
 from dwatune.planners.params import EBandParams
+from dwatune.recording.streams import GridMessage
 from dwatune.recording.writer import RecordingWriter
 from dwatune.replay import ReplayOptions, prepare_replay, run_replay
 from dwatune.types import Cost, Costmap, DecisionStatus, PlannerInput, Scan
@@ -259,3 +260,28 @@ def test_at_a_wall_eband_drives_only_on_the_cleared_costmap(tmp_path: Path) -> N
     fails = sum(t.row["status"] == "no_valid_trajectory" for t in ticks)
     assert resets >= 10
     assert fails >= 8
+
+
+def test_a_recorded_costmap_stays_cleared_until_the_next_recorded_message() -> None:
+    data = np.zeros((20, 20), dtype=np.int8)
+    data[10, 10] = 100  # lethal
+    grids = [GridMessage(t, t, "odom", 0.05, np.zeros(3), data) for t in (0, PERIOD_NS)]
+    recorded = RecordedCostmaps.from_grids(grids, np.array([0, PERIOD_NS]))
+    first = recorded.update(np.zeros(3), [], 0)
+    assert first.data[10, 10] == Cost.LETHAL
+    cleared = recorded.reset()
+    assert not cleared.data.any()
+    assert (cleared.origin_x, cleared.resolution) == (first.origin_x, first.resolution)
+    assert recorded.update(np.zeros(3), [], PERIOD_NS // 2) is cleared  # the same message
+    assert recorded.update(np.zeros(3), [], PERIOD_NS).data[10, 10] == Cost.LETHAL
+
+
+def test_the_printed_summary_counts_the_resets(tmp_path: Path) -> None:
+    rec = standing_recording(tmp_path / "post.mcap")
+    (tmp_path / "eband.yaml").write_text(PROFILE)
+    args = ["replay", str(rec), "--planner", "eband", "--profile", str(tmp_path / "eband.yaml")]
+    result = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "run")])
+    assert result.exit_code == 0, result.output
+    resets = json.loads((tmp_path / "run" / "summary.json").read_text())["costmap_resets"]
+    assert resets > 0
+    assert f"costmap resets {resets} (eband's setPlan retry" in result.stdout

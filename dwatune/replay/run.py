@@ -256,7 +256,8 @@ def _row(
         row.update(samples_tried=0, samples_within_limits=0, samples_collision_free=0)
         row.update(samples_kept=0, best_total=decision.cost)
         rollout = None
-    moving = bool(np.any(decision.command != 0.0))
+    # A NaN command (eband with fix_zero_speed_nan false) has no rollout to check.
+    moving = bool(np.any(decision.command != 0.0)) and bool(np.isfinite(decision.command).all())
     if rollout is None and decision.status is DecisionStatus.OK and moving:
         rollout = constant_velocity_rollout(
             frame.pose, decision.command, COMMAND_HORIZON_S, 1.0 / profile.controller_frequency
