@@ -12,12 +12,14 @@ setPlan's retry (``EBandPlannerROS::setPlan``): when the band cannot be built fr
 frame in a lethal or inscribed cell, or a gap that cannot be closed), the wrapper clears the
 local costmap (``Costmap2DROS::resetLayers``: the master grid and every layer back to their
 default value) and tries once more. The retry, and the rest of that cycle, read the cleared
-master grid, so the original drives; the next costmap update marks the obstacles again from the
-scans, the next cycle's optimisation fails on them, move_base re-plans, and the cycle after
-resets again: drive, fail, drive, fail. Here the reset is ``PlannerInput.reset_costmap`` (the
-replay's costmap, or the tick file's); the retry runs on the costmap it returns, and the
-decisions of that tick carry ``extras["costmap_reset"] = True``. Without it (None), a failed
-setPlan fails the tick. An empty plan window fails without a reset, as in the original.
+master grid, so the original drives; the next costmap update marks again what the scans then
+see (marks of obstacles no longer in view are gone), a band through them fails that cycle,
+move_base re-plans, and the next setPlan resets again: drive, fail, drive, fail (with a new plan
+every cycle, as ``--plan odom-future`` gives, each cycle resets and drives). Here the reset is
+``PlannerInput.reset_costmap`` (the replay's costmap, or the tick file's); the retry runs on the
+costmap it returns, and the decisions of that tick carry ``extras["costmap_reset"] = True``.
+Without it (None), a failed setPlan fails the tick. An empty plan window fails without a reset,
+as in the original.
 """
 
 from __future__ import annotations
