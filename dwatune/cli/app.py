@@ -8,6 +8,7 @@ import typer
 
 import dwatune.cli.plot_window as plot_window
 import dwatune.cli.simulate as simulate
+import dwatune.cli.sweep as sweep
 from dwatune import __version__
 from dwatune.cli import info, make_sample, planners, plot_replay, profile, replay, tick, ticks
 from dwatune.cli._common import configure_logging
@@ -29,6 +30,9 @@ app.add_typer(profile.app, name="profile")
 app.command("tick")(tick.command)
 app.command("plot-window")(plot_window.command)
 app.command("simulate")(simulate.command)
+app.command("sweep")(sweep.command)
+app.command("sweep-report")(sweep.report_command)
+app.command("plot-sweep")(sweep.plot_command)
 
 
 def _version(value: bool) -> None:
