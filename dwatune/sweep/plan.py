@@ -189,9 +189,8 @@ def plan_sweep(spec: SweepSpec, argv: Sequence[str] | None = None) -> Sweep:
             planners = ", ".join(p.name for p in spec.planners)
             msg = f"--grid {a.key}: no such parameter of {planners}{_nearest(a.key, every)}"
             raise UsageError(msg)
-    tasks: list[Task] = []
     configs: list[dict[str, Any]] = []
-    recordings = _unique([_open(paths, spec) for paths in spec.recordings])
+    runs: list[tuple[int, PlannerChoice, tuple[str, ...], dict[str, Any]]] = []
     for p in spec.planners:
         cls = load_planner(p.name)
         mine = [a for a in axes if a.key in names[p.name]]
@@ -205,12 +204,15 @@ def plan_sweep(spec: SweepSpec, argv: Sequence[str] | None = None) -> Sweep:
                 raise UsageError(msg) from err
             for key, value in values.items():
                 _check_value(key, value, profile.entry(key))
-            config = len(configs)
-            configs.append({"config": config, "planner": p.name, **values})
-            for index, (paths, name) in enumerate(recordings):
-                tasks.append(
-                    Task(config, p.name, p.profiles, sets, paths, name, spec.options, values, index)
-                )
+            runs.append((len(configs), p, sets, values))
+            configs.append({"config": len(configs), "planner": p.name, **values})
+    # Opened last: the checks above are cheap, opening a recording is not.
+    recordings = _unique([_open(paths, spec) for paths in spec.recordings])
+    tasks = [
+        Task(config, p.name, p.profiles, sets, paths, name, spec.options, values, index)
+        for config, p, sets, values in runs
+        for index, (paths, name) in enumerate(recordings)
+    ]
     definition = spec.definition()
     files = [recording_files([Path(f) for f in paths]) for paths, _ in recordings]
     fingerprint = hashlib.sha256(

@@ -1,0 +1,257 @@
+"""Real sweeps over the shipped recordings: local processes and Dask give the same results,
+a killed sweep (or Dask worker) loses only unfinished runs, ``--resume`` runs nothing twice,
+failing configurations are rows, and ``plot-sweep`` draws the results' means."""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import dask
+import numpy as np
+import pandas as pd
+import pytest
+from PIL import Image
+from typer.testing import CliRunner
+
+from dwatune.cli.app import app
+from dwatune.plots.sweep import heatmap_table, plot_sweep
+from dwatune.replay import ReplayOptions
+from dwatune.sweep import PlannerChoice, SweepSpec, plan_sweep, read_log, read_results, run_sweep
+from dwatune.sweep.store import RESULTS, RUNS, TIMING
+
+ROOT = Path(__file__).resolve().parents[1]
+BAG = ROOT / "recordings" / "door_ridgeback.bag"
+MCAP = ROOT / "recordings" / "door_ridgeback.mcap"
+PROFILE = ROOT / "profiles" / "ridgeback_dwa.yaml"
+SIM, VX = "DWAPlannerROS.sim_time", "DWAPlannerROS.vx_samples"
+GRID = (f"{SIM}=1.0:2.0:0.5", f"{VX}=3,6,10")
+# One second of the drive (about 20 ticks) keeps every run short.
+SPAN = ("--from", "2", "--to", "3")
+
+runner = CliRunner()
+
+
+def cli(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def sweep_args(out, *recordings, extra=()):
+    grid = [x for g in GRID for x in ("--grid", g)]
+    rec = recordings or (BAG, MCAP)
+    return [*rec, "--planner", "dwa", "--profile", PROFILE, *grid, *SPAN, "--out", out, *extra]
+
+
+def behaviour(table: pd.DataFrame) -> pd.DataFrame:
+    """The results without the columns that measure time."""
+    return table.drop(columns=[c for c in TIMING if c in table]).reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory):
+    """The 3 x 3 grid over two recordings on two local processes, through the CLI."""
+    out = tmp_path_factory.mktemp("sweep") / "local"
+    result = cli("sweep", *sweep_args(out, extra=("--jobs", "2")))
+    assert result.exit_code == 0, result.output
+    return out, result.stdout
+
+
+def test_local_processes_and_a_dask_local_cluster_give_the_same_results(local_sweep, tmp_path):
+    out, text = local_sweep
+    local = pd.read_parquet(out / RESULTS)
+    assert len(local) == 18
+    assert set(local["status"]) == {"ok"}
+    assert sorted(local[SIM].unique()) == [1.0, 1.5, 2.0]
+    assert sorted(local[VX].unique()) == [3, 6, 10]
+    assert set(local["recording"]) == {"door_ridgeback.bag", "door_ridgeback.mcap"}
+    for column in ("ticks", "predicted_collisions", "no_valid_share", "min_clearance_m"):
+        assert column in local
+    for column in ("agreement_vx_rmse", "agreement_omega_pearson", "plan_ms_p99", "compute_s"):
+        assert column in local
+    assert (local["ticks"] > 10).all()
+    assert "best configurations" in text
+    assert "sensitivity" in text
+    assert "Pareto front" in text
+    dask_out = tmp_path / "dask"
+    result = cli("sweep", *sweep_args(dask_out, extra=("--scheduler", "local", "--jobs", "2")))
+    assert result.exit_code == 0, result.output
+    assert "best configurations" in result.stdout
+    assert "sensitivity" in result.stdout
+    remote = pd.read_parquet(dask_out / RESULTS)
+    pd.testing.assert_frame_equal(behaviour(local), behaviour(remote))
+    # The same folder read again from its files alone.
+    again = cli("sweep-report", out)
+    assert again.exit_code == 0, again.output
+    assert "best configurations" in again.stdout
+
+
+def _parts(out: Path) -> set[str]:
+    return {p.stem for p in (out / RUNS).glob("*.json")}
+
+
+def test_a_killed_sweep_keeps_its_rows_and_resume_runs_nothing_twice(local_sweep, tmp_path):
+    out = tmp_path / "killed"
+    args = sweep_args(out, BAG, extra=("--jobs", "2"))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dwatune", "sweep", *map(str, args)],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 600
+        while len(_parts(out)) < 3 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    finally:
+        # The sweep's own workers, which the kill left behind.
+        os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == -signal.SIGKILL
+    before = _parts(out)
+    assert 3 <= len(before) < 9
+    kept = read_results(out)
+    assert len(kept) == len(before)
+    assert set(kept["status"]) == {"ok"}
+    assert kept["ticks"].notna().all()
+    result = cli("sweep", *args, "--resume")
+    assert result.exit_code == 0, result.output
+    log = read_log(out)
+    resumed = [line["run"] for line in log if line["session"] != log[0]["session"]]
+    assert len(resumed) == len(set(resumed)) == 9 - len(before)
+    assert not set(resumed) & before
+    full = pd.read_parquet(out / RESULTS)
+    reference = pd.read_parquet(local_sweep[0] / RESULTS)
+    reference = reference[reference["recording"] == "door_ridgeback.bag"]
+    pd.testing.assert_frame_equal(behaviour(full), behaviour(reference))
+    # Resuming a finished sweep runs nothing.
+    assert cli("sweep", *args, "--resume").exit_code == 0
+    assert len(read_log(out)) == len(log)
+
+
+def test_a_killed_dask_worker_costs_only_its_unfinished_runs(local_sweep, tmp_path):
+    from distributed import Client, LocalCluster
+
+    spec = SweepSpec(
+        (PlannerChoice("dwa", (str(PROFILE),)),),
+        ((str(BAG),),),
+        GRID,
+        options=ReplayOptions(2.0, 3.0),
+    )
+    sweep = plan_sweep(spec)
+    out = tmp_path / "dask-kill"
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        cluster = LocalCluster(
+            n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=50
+        )
+    client = Client(cluster)
+    killed = []
+
+    def kill_one_worker():
+        while len(_parts(out)) < 2:
+            time.sleep(0.05)
+        pids = client.run(os.getpid)
+        pid = next(iter(pids.values()))
+        os.kill(pid, signal.SIGKILL)
+        killed.append(pid)
+
+    killer = threading.Thread(target=kill_one_worker, daemon=True)
+    try:
+        killer.start()
+        outcome = run_sweep(sweep, out, jobs=2, scheduler=cluster.scheduler_address)
+        killer.join(timeout=60)
+    finally:
+        client.close()
+        cluster.close()
+    assert killed
+    assert outcome.ran == 9
+    assert outcome.failed == 0
+    log = read_log(out)
+    assert sorted(line["run"] for line in log) == sorted(t.run_id for t in sweep.tasks)
+    reference = pd.read_parquet(local_sweep[0] / RESULTS)
+    reference = reference[reference["recording"] == "door_ridgeback.bag"]
+    pd.testing.assert_frame_equal(behaviour(read_results(out)), behaviour(reference))
+
+
+def test_failing_configurations_are_error_rows_and_the_sweep_goes_on(tmp_path):
+    out = tmp_path / "failing"
+    result = cli(
+        "sweep", BAG, "--planner", "tests.plugins.failing:FailingPlanner",
+        "--grid", "FailingPlannerROS.fail_at=0,5,1000", "--set", "FailingPlannerROS.how=error",
+        *SPAN, "--jobs", "1", "--out", out,
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    table = read_results(out).set_index("FailingPlannerROS.fail_at")
+    assert table.loc[1000, "status"] == "ok"
+    assert table.loc[0, "status"] == "error"
+    assert "PlannerError" in table.loc[0, "error"]
+    assert np.isnan(table.loc[0, "ticks"])
+    # Stopped part-way: an error, with the metrics of the ticks it planned.
+    assert table.loc[5, "status"] == "error"
+    assert "bad data" in table.loc[5, "error"]
+    assert table.loc[5, "ticks"] == 5
+    assert "failed runs" in result.stdout
+    assert "2 failed" in result.stdout
+
+
+def test_plot_sweep_heatmap_cells_are_the_results_means(local_sweep, tmp_path):
+    out, _ = local_sweep
+    results = read_results(out)
+    fig = plot_sweep(results, SIM, "agreement_rmse", VX, best=0)
+    drawn = np.asarray(fig.axes[0].images[0].get_array())
+    expected = results.groupby([VX, SIM])["agreement_rmse"].mean().unstack(SIM)
+    np.testing.assert_allclose(drawn, expected.to_numpy(), rtol=0, atol=0)
+    np.testing.assert_array_equal(heatmap_table(results, SIM, VX, "agreement_rmse"), expected)
+    labels = [t.get_text() for t in fig.axes[0].texts]
+    assert labels == [f"{v:.3g}" for v in expected.to_numpy().ravel()]
+    png = tmp_path / "heat.png"
+    result = cli("plot-sweep", out, "--x", "sim_time", "--y", "vx_samples", "--metric",
+                 "agreement_rmse", "--out", png)  # fmt: skip
+    assert result.exit_code == 0, result.output
+    with Image.open(png) as image:
+        assert image.size[0] > 300
+    line = cli("plot-sweep", out, "--x", "sim_time", "--metric", "agreement_rmse", "--out", png)
+    assert line.exit_code == 0, line.output
+    front = cli("plot-sweep", out, "--pareto", "--x", "predicted_collisions",
+                "--metric", "agreement_rmse", "--out", png)  # fmt: skip
+    assert front.exit_code == 0, front.output
+
+
+def _one_line_error(result, *needles):
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.output
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+
+
+@pytest.mark.parametrize(
+    ("grid", "needles"),
+    [
+        ("DWAPlannerROS.sim_tme=1,2", ("no such parameter", "did you mean DWAPlannerROS.sim_time")),
+        ("DWAPlannerROS.sim_time=3:1:0.5", ("reversed",)),
+        ("DWAPlannerROS.sim_time=1:1.5:0", ("step",)),
+        ("DWAPlannerROS.vx_samples=0,3", ("outside the parameter's range",)),
+        ("DWAPlannerROS.sim_time=fast,slow", ("expected a number",)),
+    ],
+)
+def test_bad_sweeps_fail_before_any_run_in_one_line(tmp_path, grid, needles):
+    out = tmp_path / "bad"
+    result = cli("sweep", BAG, "--planner", "dwa", "--grid", grid, "--out", out)
+    _one_line_error(result, *needles)
+    assert not out.exists()
+
+
+def test_a_recording_that_does_not_open_and_a_foreign_resume_folder(local_sweep, tmp_path):
+    broken = tmp_path / "broken.bag"
+    broken.write_bytes(BAG.read_bytes()[:5000])
+    _one_line_error(cli("sweep", *sweep_args(tmp_path / "x", broken)), "broken.bag")
+    other = cli("sweep", *sweep_args(local_sweep[0], BAG, extra=("--resume",)))
+    _one_line_error(other, "another sweep")
+    again = cli("sweep", *sweep_args(local_sweep[0]))
+    _one_line_error(again, "already holds a sweep", "--resume")
