@@ -2,6 +2,7 @@
 a killed sweep (or Dask worker) loses only unfinished runs, ``--resume`` runs nothing twice,
 failing configurations are rows, and ``plot-sweep`` draws the results' means."""
 
+import json
 import os
 import signal
 import subprocess
@@ -255,3 +256,32 @@ def test_a_recording_that_does_not_open_and_a_foreign_resume_folder(local_sweep,
     _one_line_error(other, "another sweep")
     again = cli("sweep", *sweep_args(local_sweep[0]))
     _one_line_error(again, "already holds a sweep", "--resume")
+
+
+def test_a_sweep_from_a_file_with_random_draws(tmp_path):
+    (tmp_path / "rec").mkdir()
+    (tmp_path / "rec" / BAG.name).write_bytes(BAG.read_bytes())
+    config = tmp_path / "sweep.yaml"
+    config.write_text(
+        "planner: tests.plugins.failing:FailingPlanner\n"
+        f"recordings: [rec/{BAG.name}]\n"
+        "grid: {FailingPlannerROS.fail_at: 'int:100:200'}\n"
+        "set: [FailingPlannerROS.how=error]\n"
+        "random: 3\nseed: 4\nfrom: 2\nto: 2.5\n"
+        "objective: -ticks\n"
+    )
+    out = tmp_path / "random"
+    result = cli("sweep", "--config", config, "--jobs", "1", "--out", out)
+    assert result.exit_code == 0, result.output
+    table = read_results(out)
+    assert len(table) == 3
+    assert set(table["status"]) == {"ok"}
+    assert table["FailingPlannerROS.fail_at"].between(100, 200).all()
+    assert "Spearman" in result.stdout
+    assert "-ticks" in result.stdout
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["definition"]["random"] == 3
+    assert manifest["recordings"][0]["files"][0]["sha256"]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("planner: dwa\ngrdi: {}\n")
+    _one_line_error(cli("sweep", "--config", bad, "--out", tmp_path / "b"), "did you mean grid")

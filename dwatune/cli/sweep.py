@@ -241,8 +241,12 @@ def _run(sweep: Sweep, out: Path, jobs: int | None, scheduler: str | None, resum
         done = bar.tasks[0].completed + 1
         bar.update(task_id[0], advance=1, failed=state["failed"], rate=done / elapsed)
 
-    with bar:
-        outcome = run_sweep(sweep, out, jobs, scheduler, resume, advance, start)
+    try:
+        with bar:
+            outcome = run_sweep(sweep, out, jobs, scheduler, resume, advance, start)
+    except KeyboardInterrupt:
+        stdout.print(f"interrupted: the finished runs are in {out}; --resume runs the rest")
+        raise typer.Exit(130) from None
     rate = outcome.ran / outcome.seconds if outcome.seconds > 0 else 0.0
     stdout.print(
         f"sweep: {outcome.ran} runs done ({outcome.failed} failed, {outcome.skipped} skipped as "
