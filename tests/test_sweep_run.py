@@ -285,3 +285,39 @@ def test_a_sweep_from_a_file_with_random_draws(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("planner: dwa\ngrdi: {}\n")
     _one_line_error(cli("sweep", "--config", bad, "--out", tmp_path / "b"), "did you mean grid")
+
+
+def test_a_killed_local_worker_costs_only_the_runs_in_flight(tmp_path):
+    import multiprocessing
+
+    spec = SweepSpec(
+        (PlannerChoice("tests.plugins.failing:FailingPlanner"),),
+        ((str(BAG),),),
+        ("FailingPlannerROS.fail_at=100:111:1",),
+        sets=("FailingPlannerROS.how=error",),
+        options=ReplayOptions(2.0, 3.0),
+    )
+    sweep = plan_sweep(spec)
+    out = tmp_path / "local-kill"
+    killed = []
+
+    def kill_one_worker():
+        while len(_parts(out)) < 2:
+            time.sleep(0.01)
+        workers = multiprocessing.active_children()
+        os.kill(workers[0].pid, signal.SIGKILL)
+        killed.append(workers[0].pid)
+
+    killer = threading.Thread(target=kill_one_worker, daemon=True)
+    killer.start()
+    outcome = run_sweep(sweep, out, jobs=2)
+    killer.join(timeout=60)
+    assert killed
+    assert outcome.ran == 12
+    assert outcome.failed == 0
+    log = read_log(out)
+    assert sorted(line["run"] for line in log) == sorted(t.run_id for t in sweep.tasks)
+    assert len(read_results(out)) == 12
+    # A fresh pool (two new worker processes) ran what was left.
+    workers = {line["worker"] for line in log}
+    assert len(workers) >= 3
