@@ -87,6 +87,8 @@ def main() -> None:
     parser.add_argument("--from", dest="start", type=float, default=2.0)
     parser.add_argument("--to", dest="end", type=float, default=5.0)
     args = parser.parse_args()
+    # distributed logs its workers' heartbeats failing as a cluster closes: not a result.
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
     options = ReplayOptions(args.start, args.end)
     grid = spec(2, 4, options)
     n = len(plan_sweep(grid).tasks)

@@ -65,7 +65,7 @@ def plot_sweep(
             if np.isfinite(value):
                 ax.text(j, i, f"{value:.3g}", ha="center", va="center", color="w", fontsize=9)
         fig.colorbar(image, ax=ax, label=f"{metric} (mean over recordings)")
-        if chosen is not None:
+        if chosen is not None and chosen[x] in table.columns and chosen[y] in table.index:
             j = list(table.columns).index(chosen[x])
             i = list(table.index).index(chosen[y])
             ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False, ec="red", lw=2.5))

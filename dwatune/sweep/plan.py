@@ -20,10 +20,10 @@ import yaml
 
 from dwatune import __version__
 from dwatune.errors import DwatuneError, UsageError
-from dwatune.replay import ReplayOptions, prepare_replay
+from dwatune.replay import ReplayOptions
 from dwatune.replay.results import profile_dict, recording_files
 from dwatune.sweep.grid import Axis, configurations, parse_axis, set_value
-from dwatune.sweep.runner import Task
+from dwatune.sweep.runner import Task, recording_name
 
 #: Metrics every ``--objective`` expression may use (a run's flattened summary); the default
 #: objective: fewest predicted collisions, then fewest no-valid ticks, then best agreement.
@@ -255,14 +255,6 @@ def _unique(recordings: list[tuple[tuple[str, ...], str]]) -> list[tuple[tuple[s
 
 
 def _open(paths: tuple[str, ...], spec: SweepSpec) -> tuple[tuple[str, ...], str]:
-    """Open the recording once (it must have what the replay needs); its paths and a name
-    unique in the sweep."""
     first = spec.planners[0]
-    replay = prepare_replay(
-        [Path(p) for p in paths],
-        first.name,
-        [Path(f) for f in first.profiles],
-        spec.sets,
-        spec.options,
-    )
-    return tuple(str(p) for p in paths), replay.recording.name
+    name = recording_name(paths, first.name, first.profiles, spec.sets, spec.options)
+    return paths, name

@@ -1,8 +1,9 @@
 """One run of a sweep: one configuration over one recording, as one flat result row.
 
 This module is the sweep's only contact with the replay: :func:`run_one` is what every executor
-calls in its workers. What does not depend on the configuration (the opened recording) is kept
-per worker process and reused by every configuration planned on it.
+calls in its workers; :func:`recording_name` checks each recording up front. What does not
+depend on the configuration (the opened recording) is kept per worker process and reused by
+every configuration planned on it.
 """
 
 from __future__ import annotations
@@ -111,6 +112,24 @@ def _replay(task: Task) -> Replay:
         )
     _WARM.add(task.planner)
     return replay
+
+
+def recording_name(
+    paths: tuple[str, ...],
+    planner: str,
+    profiles: tuple[str, ...],
+    sets: tuple[str, ...],
+    options: ReplayOptions,
+) -> str:
+    """Open the recording as a run would (it must have what the replay needs) and return its
+    name; the sweep checks every recording this way before the first run.
+
+    Raises the replay's RecordingError (one line) for a recording that does not open.
+    """
+    replay = prepare_replay(
+        [Path(p) for p in paths], planner, [Path(p) for p in profiles], sets, options
+    )
+    return replay.recording.name
 
 
 def _tallies(ticks: Any) -> dict[str, Any]:
