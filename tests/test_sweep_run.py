@@ -22,7 +22,7 @@ from dwatune.cli.app import app
 from dwatune.plots.sweep import heatmap_table, plot_sweep
 from dwatune.replay import ReplayOptions
 from dwatune.sweep import PlannerChoice, SweepSpec, plan_sweep, read_log, read_results, run_sweep
-from dwatune.sweep.store import RESULTS, RUNS, TIMING
+from dwatune.sweep.store import RESULTS, RUNS, TIMING, read_ticks
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "recordings" / "door_ridgeback.bag"
@@ -183,10 +183,15 @@ def test_failing_configurations_are_error_rows_and_the_sweep_goes_on(tmp_path):
     result = cli(
         "sweep", BAG, "--planner", "tests.plugins.failing:FailingPlanner",
         "--grid", "FailingPlannerROS.fail_at=0,5,1000", "--set", "FailingPlannerROS.how=error",
-        *SPAN, "--jobs", "1", "--out", out,
+        *SPAN, "--jobs", "1", "--out", out, "--keep-ticks",
     )  # fmt: skip
     assert result.exit_code == 0, result.output
     table = read_results(out).set_index("FailingPlannerROS.fail_at")
+    # --keep-ticks: each run's per-tick table, as many rows as the run's ticks.
+    kept = read_ticks(out, int(table.loc[1000, "config"]))
+    assert len(kept) == table.loc[1000, "ticks"]
+    assert kept["cmd_vx"].eq(0.1).all()
+    assert len(read_ticks(out, int(table.loc[5, "config"]))) == 5
     assert table.loc[1000, "status"] == "ok"
     assert table.loc[0, "status"] == "error"
     assert "PlannerError" in table.loc[0, "error"]

@@ -172,6 +172,9 @@ def command(
     plan: Annotated[str | None, typer.Option(help="'recorded' plan, or 'odom-future'.")] = None,
     costmap: Annotated[str | None, typer.Option(help="'scans' or 'recorded'.")] = None,
     top: Annotated[int, typer.Option("--top", help="Configurations in the ranked table.")] = 10,
+    keep_ticks: Annotated[
+        bool, typer.Option("--keep-ticks", help="Keep each run's per-tick table in DIR/ticks/.")
+    ] = False,
 ) -> None:
     """Run every configuration over every recording; rank them and say which keys matter."""
     with user_errors(ctx):
@@ -191,7 +194,7 @@ def command(
         from dwatune.sweep.rank import parse_objective
 
         parse_objective(spec.objective, _metric_names(sweep))
-        _run(sweep, out, jobs, scheduler, resume)
+        _run(sweep, out, jobs, scheduler, resume, keep_ticks)
         _print_report(out, top)
 
 
@@ -202,7 +205,14 @@ def _metric_names(sweep: Sweep) -> list[str]:
     return [*METRICS, *(a.key for a in sweep.axes)]
 
 
-def _run(sweep: Sweep, out: Path, jobs: int | None, scheduler: str | None, resume: bool) -> None:
+def _run(
+    sweep: Sweep,
+    out: Path,
+    jobs: int | None,
+    scheduler: str | None,
+    resume: bool,
+    keep_ticks: bool,
+) -> None:
     from rich.progress import (
         BarColumn,
         MofNCompleteColumn,
@@ -243,7 +253,7 @@ def _run(sweep: Sweep, out: Path, jobs: int | None, scheduler: str | None, resum
 
     try:
         with bar:
-            outcome = run_sweep(sweep, out, jobs, scheduler, resume, advance, start)
+            outcome = run_sweep(sweep, out, jobs, scheduler, resume, advance, start, keep_ticks)
     except KeyboardInterrupt:
         stdout.print(f"interrupted: the finished runs are in {out}; --resume runs the rest")
         raise typer.Exit(130) from None

@@ -44,6 +44,9 @@ METRICS = (
     "agreement_rmse",
 )
 
+#: The row's entry holding the per-tick table (``keep_ticks``); the store writes it apart.
+TICKS = "_ticks"
+
 # Replays prepared in this process, by recording and options: their opened Recording is reused.
 _PREPARED: dict[tuple[tuple[str, ...], str], Replay] = {}
 # Planners whose numba kernels this process has already compiled (or loaded from the cache).
@@ -63,6 +66,7 @@ class Task:
     options: ReplayOptions
     values: dict[str, Any] = field(default_factory=dict)
     recording_index: int = 0
+    keep_ticks: bool = False
 
     @property
     def run_id(self) -> str:
@@ -176,6 +180,8 @@ def run_one(task: Task) -> dict[str, Any]:
         stopped = result.stopped
         status = "ok" if stopped is None else "interrupted" if stopped == "interrupted" else "error"
         row.update(status=status, error=stopped or "")
+        if task.keep_ticks:
+            row[TICKS] = result.ticks
     row["compute_s"] = time.perf_counter() - t0
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from collections.abc import Callable
@@ -50,13 +51,15 @@ def run_sweep(
     resume: bool = False,
     on_row: Callable[[dict[str, Any]], None] | None = None,
     on_start: Callable[[int, int], None] | None = None,
+    keep_ticks: bool = False,
 ) -> Outcome:
     """Run every run of ``sweep`` not yet in ``out`` (``resume``) and store each as it finishes.
 
     ``scheduler`` is a Dask address or ``local`` (a LocalCluster of ``jobs`` workers); else
     ``jobs`` local processes. ``on_start(pending, skipped)`` is called once before the first run,
-    ``on_row`` with each stored row. A run interrupted by Ctrl-C in its worker is not stored
-    (``--resume`` runs it again). Raises UsageError for a folder of another sweep.
+    ``on_row`` with each stored row; ``keep_ticks`` keeps each run's per-tick table too. A run
+    interrupted by Ctrl-C in its worker is not stored (``--resume`` runs it again). Raises
+    UsageError for a folder of another sweep.
     """
     workers = jobs or default_jobs()
     if workers < 1:
@@ -65,6 +68,8 @@ def run_sweep(
     store = Store(out)
     done = store.create(sweep.manifest, resume)
     tasks = pending_tasks(sweep, done)
+    if keep_ticks:
+        tasks = [dataclasses.replace(t, keep_ticks=True) for t in tasks]
     if on_start is not None:
         on_start(len(tasks), len(sweep.tasks) - len(tasks))
     t0 = time.perf_counter()

@@ -5,7 +5,8 @@ part is whole or absent: a sweep killed at any moment loses no finished row and 
 half-written). ``results.parquet`` is the parts merged, sorted by configuration and recording,
 rewritten as runs finish and at the end; :func:`read_results` merges the parts itself, so it is
 never behind. ``log.jsonl`` has one line per finished run (session, worker, status): the record
-of what ran, and where. ``manifest.json`` holds the sweep's definition and fingerprint.
+of what ran, and where. ``manifest.json`` holds the sweep's definition and fingerprint. With
+``--keep-ticks``, ``ticks/<run>.parquet`` is each run's per-tick table (as ``replay`` writes).
 """
 
 from __future__ import annotations
@@ -21,11 +22,13 @@ from typing import Any
 import pandas as pd
 
 from dwatune.errors import UsageError
+from dwatune.sweep.runner import TICKS
 
 MANIFEST = "manifest.json"
 RESULTS = "results.parquet"
 RUNS = "runs"
 LOG = "log.jsonl"
+TICK_TABLES = "ticks"
 #: Columns that measure time, not behaviour: they differ between two runs of one sweep.
 TIMING = ("compute_s", "plan_ms_mean", "plan_ms_p99", "costmap_ms_mean", "costmap_ms_p99")
 #: Columns that are not results (where a run happened): in the log, not in the results.
@@ -97,7 +100,15 @@ class Store:
         return data
 
     def add(self, run_id: str, row: dict[str, Any]) -> None:
-        """Keep one finished run: its part file, then its log line."""
+        """Keep one finished run: its per-tick table if it has one, its part file, then its
+        log line (so a part file means everything of its run is there)."""
+        ticks = row.pop(TICKS, None)
+        if ticks is not None:
+            (self.folder / TICK_TABLES).mkdir(exist_ok=True)
+            target = self.folder / TICK_TABLES / f"{run_id}.parquet"
+            tmp = target.with_name(f".{target.name}.{uuid.uuid4().hex}.tmp")
+            ticks.to_parquet(tmp, index=False)
+            os.replace(tmp, target)
         result = {k: _json_safe(v) for k, v in row.items() if k not in _LOG_ONLY}
         _atomic_write(self.runs / f"{run_id}.json", json.dumps(result) + "\n")
         line = {
@@ -137,6 +148,16 @@ def read_results(folder: Path) -> pd.DataFrame:
             raise UsageError(msg) from err
     rows.sort(key=lambda r: (r["config"], r["recording"]))
     return pd.DataFrame(rows)
+
+
+def read_ticks(folder: Path, config: int, recording_index: int = 0) -> pd.DataFrame:
+    """The per-tick table a ``--keep-ticks`` sweep kept for one run. Raises UsageError when
+    the sweep did not keep it."""
+    path = folder / TICK_TABLES / f"c{config:05d}-r{recording_index:03d}.parquet"
+    if not path.exists():
+        msg = f"{path} is missing: run the sweep with --keep-ticks to keep per-tick tables"
+        raise UsageError(msg)
+    return pd.read_parquet(path)
 
 
 def read_manifest(folder: Path) -> dict[str, Any]:
