@@ -63,7 +63,9 @@ def plot_sweep(
         )
         for (i, j), value in np.ndenumerate(table.to_numpy(dtype=float)):
             if np.isfinite(value):
-                ax.text(j, i, f"{value:.3g}", ha="center", va="center", color="w", fontsize=9)
+                # Dark text on the bright end of viridis, light text elsewhere.
+                ink = "k" if float(np.asarray(image.norm(value))) > 0.6 else "w"
+                ax.text(j, i, f"{value:.3g}", ha="center", va="center", color=ink, fontsize=9)
         fig.colorbar(image, ax=ax, label=f"{metric} (mean over recordings)")
         if chosen is not None and chosen[x] in table.columns and chosen[y] in table.index:
             j = list(table.columns).index(chosen[x])
@@ -85,7 +87,8 @@ def plot_sweep(
         ax.legend(fontsize=8)
         ax.set_ylabel(metric)
     ax.set_xlabel(x)
-    ax.set_title(f"{metric} by {x}" + (f" and {y}" if y else ""))
+    by = " and ".join(k.rsplit(".", 1)[-1] for k in (x, y) if k)
+    ax.set_title(f"{metric} by {by}")
     return fig
 
 
