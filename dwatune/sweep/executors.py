@@ -85,6 +85,9 @@ def run_dask(
     from distributed import Client, LocalCluster, as_completed
     from distributed.scheduler import KilledWorker
 
+    # distributed logs every worker's start and stop (and, closing, their lost heartbeats):
+    # not the user's business unless it is an error.
+    logging.getLogger("distributed").setLevel(logging.ERROR)
     cluster: Any = None
     try:
         if scheduler == "local":
@@ -93,7 +96,7 @@ def run_dask(
                     n_workers=jobs,
                     threads_per_worker=1,
                     processes=True,
-                    dashboard_address=None,
+                    dashboard_address=":0",
                     silence_logs=logging.ERROR,
                 )
             client = Client(cluster)  # type: ignore[no-untyped-call]
