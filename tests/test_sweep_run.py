@@ -326,3 +326,25 @@ def test_a_killed_local_worker_costs_only_the_runs_in_flight(tmp_path):
     # A fresh pool (two new worker processes) ran what was left.
     workers = {line["worker"] for line in log}
     assert len(workers) >= 3
+
+
+def test_a_run_in_a_sweep_gives_the_replay_s_own_summary():
+    """The runner reuses a worker's opened recording and reads it whole; its rows must be
+    what ``run_replay`` (fresh, a window at a time) summarises, timings aside."""
+    from dwatune.replay import run_replay
+    from dwatune.sweep.runner import flatten, run_one
+
+    spec = SweepSpec(
+        (PlannerChoice("dwa", (str(PROFILE),)),),
+        ((str(BAG),), (str(MCAP),)),
+        (f"{SIM}=1.0,2.0", f"{VX}=3,10"),
+        options=ReplayOptions(2.0, 3.0),
+    )
+    for task in plan_sweep(spec).tasks:
+        row = run_one(task)
+        assert row["status"] == "ok"
+        summary = run_replay(
+            list(task.recording), "dwa", list(task.profiles), list(task.sets), task.options
+        ).summary
+        expected = {k: v for k, v in flatten(summary).items() if k not in TIMING}
+        assert {k: row[k] for k in expected} == expected

@@ -8,6 +8,7 @@ every configuration planned on it.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import socket
 import time
@@ -15,8 +16,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from dwatune.replay import Replay, ReplayOptions, collect, prepare_replay
-from dwatune.replay.summary import AXES
+import pandas as pd
+
+from dwatune.errors import DwatuneError
+from dwatune.replay import Replay, ReplayOptions, prepare_replay
+from dwatune.replay.summary import AXES, summarize
 
 #: The metric columns of an ``ok`` row: the replay summary flattened, the sample tallies and the
 #: mean agreement RMSE (what an ``--objective`` may use).
@@ -98,12 +102,15 @@ def _replay(task: Task) -> Replay:
     from dwatune.planners.base import build_planner, load_planner
     from dwatune.profiles import resolve_profile
 
-    key = (task.recording, repr(task.options))
+    # The recording read whole, once per worker: reading a window at a time (what bounds a
+    # long replay's memory) would open the source again in every run.
+    options = dataclasses.replace(task.options, window_s=None)
+    key = (task.recording, repr(options))
     paths = [Path(p) for p in task.recording]
     cached = _PREPARED.get(key)
     if cached is None:
         replay = prepare_replay(
-            paths, task.planner, [Path(p) for p in task.profiles], task.sets, task.options
+            paths, task.planner, [Path(p) for p in task.profiles], task.sets, options
         )
         _PREPARED[key] = replay
     else:
@@ -112,10 +119,29 @@ def _replay(task: Task) -> Replay:
         config = profile.config()
         warm = build_planner(cls, config) if task.planner not in _WARM else None
         replay = Replay(
-            cached.recording, profile, build_planner(cls, config), task.planner, task.options, warm
+            cached.recording, profile, build_planner(cls, config), task.planner, options, warm
         )
     _WARM.add(task.planner)
     return replay
+
+
+def _plan_all(replay: Replay) -> tuple[pd.DataFrame, dict[str, Any], str | None]:
+    """Every tick of ``replay``: the table, its summary and why it stopped early (None when
+    it did not), as :func:`dwatune.replay.collect` gives them, without the obstacle mosaic
+    and manifest a sweep's run does not keep."""
+    rows: list[dict[str, Any]] = []
+    stopped: str | None = None
+    try:
+        for tick in replay.ticks():
+            rows.append(tick.row)
+    except KeyboardInterrupt:
+        stopped = "interrupted"
+    except DwatuneError as err:
+        if not rows:
+            raise
+        stopped = str(err)
+    table = pd.DataFrame(rows)
+    return table, summarize(table, stale_odometry_s=replay.options.read.tf_tolerance_s), stopped
 
 
 def recording_name(
@@ -169,19 +195,18 @@ def run_one(task: Task) -> dict[str, Any]:
         **task.values,
     }
     try:
-        result = collect(_replay(task))
+        ticks, summary, stopped = _plan_all(_replay(task))
     except Exception as err:  # a crashing configuration is a row, not the end
         row.update(status="error", error=f"{type(err).__name__}: {' '.join(str(err).split())}")
     else:
-        metrics = flatten(result.summary)
-        metrics.update(_tallies(result.ticks))
+        metrics = flatten(summary)
+        metrics.update(_tallies(ticks))
         metrics["agreement_rmse"] = agreement_rmse(metrics)
         row.update(metrics)
-        stopped = result.stopped
         status = "ok" if stopped is None else "interrupted" if stopped == "interrupted" else "error"
         row.update(status=status, error=stopped or "")
         if task.keep_ticks:
-            row[TICKS] = result.ticks
+            row[TICKS] = ticks
     row["compute_s"] = time.perf_counter() - t0
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row
