@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dwatune.sweep.plan import PlannerChoice, Sweep, SweepSpec, plan_sweep
 from dwatune.sweep.session import Outcome, run_sweep
-from dwatune.sweep.store import read_log, read_manifest, read_results
+from dwatune.sweep.store import read_log, read_manifest, read_results, read_ticks
 
 __all__ = [
     "Outcome",
@@ -26,5 +26,6 @@ __all__ = [
     "read_log",
     "read_manifest",
     "read_results",
+    "read_ticks",
     "run_sweep",
 ]
