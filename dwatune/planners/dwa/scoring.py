@@ -165,7 +165,9 @@ def score_samples(
             status[rejected] = _STATUS_OF_CODE[(-codes).astype(np.int64)]
             total[rejected] = codes
             alive &= ~rejected
-        # the original multiplies only non-zero costs; J += cost in critic order
-        scaled = np.where(raw != 0.0, raw * scale, raw)
+        # the original multiplies only non-zero costs; J += cost in critic order (a grid never
+        # prepared scores DBL_MAX, whose product overflows to inf as the original's does)
+        with np.errstate(over="ignore"):
+            scaled = np.where(raw != 0.0, raw * scale, raw)
         np.add(total, scaled, out=total, where=alive)
     return Scored(terms, total, status)
