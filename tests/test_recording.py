@@ -1,6 +1,5 @@
 """Reading real recordings of every format: roles, counts, and the tick stream's values."""
 
-import itertools
 import math
 
 import numpy as np
@@ -100,16 +99,21 @@ def test_odom_future_substitute(tmp_path, fmt):
     rec = open_recording([path])
     with pytest.raises(RecordingError, match=r"no plan.*--plan odom-future"):
         next(rec.ticks(10.0))
-    frames = list(rec.ticks(10.0, plan="odom-future", future_window_m=1.0))
+    frames = list(rec.ticks(10.0, plan="odom-future", future_horizon_m=0.5))
     assert frames[0].time_ns == T0  # no plan to wait for
     first = frames[0].plan
     assert first is not None
-    # the path driven from the tick on, kept while within 0.5 m of the robot along x
-    assert first.poses[:, 0] == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
+    # the path driven from the tick on, 0.5 m of it, then straight on for 4 x 0.5 m
+    assert first.poses[:6, 0] == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
+    assert first.poses[6:, 0] == pytest.approx(0.5 + 0.025 * np.arange(1, 81))
+    assert np.all(first.poses[:, 1:] == 0.0)
     assert first.source_frame == "odom"
+    # at the end of the recording, its last pose is the plan's end: a goal
     last = frames[-1].plan
     assert last is not None
     assert last.poses.shape == (1, 3)
+    assert frames[-4].plan is not None
+    assert frames[-4].plan.poses[-1, 0] == pytest.approx(scenario.odom_x(3.0))
 
 
 def test_missing_laser_transform_names_both_frames_or_uses_default(tmp_path):
@@ -230,24 +234,36 @@ def test_two_scanners_both_move_into_odom(tmp_path):
     assert points["/rear/scan"] == pytest.approx(np.array([[2.5, 0.0]]))
 
 
-def _odom_future_reference(pose, future, window_m, spacing_m):
-    """One pose at a time: inside the window, within 2 windows of path, one per spacing bin."""
-    path, length = [pose], 0.0
+def _odom_future_reference(pose, future, horizon_m, beyond_m, spacing_m):
+    """One pose at a time: within the horizon of path, one per spacing bin; where the horizon
+    cut it, straight on along its last spacing of travel."""
+    path, arcs, length, cut = [pose], [0.0], 0.0, False
     for p in future:
-        if max(abs(p[0] - pose[0]), abs(p[1] - pose[1])) > window_m / 2:
-            break
         step = math.hypot(p[0] - path[-1][0], p[1] - path[-1][1])
-        if length + step > 2 * window_m:
+        if length + step > horizon_m:
+            cut = True
             break
         length += step
         path.append(p)
-    kept, arc, last_bin = [path[0]], 0.0, 0
-    for a, b in itertools.pairwise(path):
-        arc += math.hypot(b[0] - a[0], b[1] - a[1])
+        arcs.append(length)
+    kept, last_bin = [path[0]], 0
+    for b, arc in zip(path[1:], arcs[1:], strict=True):
         if math.floor(arc / spacing_m) != last_bin:
             kept.append(b)
             last_bin = math.floor(arc / spacing_m)
-    return np.array(kept)
+    if cut:
+        back = (
+            max(i for i, a in enumerate(arcs) if a <= arcs[-1] - spacing_m)
+            if any(a <= arcs[-1] - spacing_m for a in arcs)
+            else 0
+        )
+        dx, dy = path[-1][0] - path[back][0], path[-1][1] - path[back][1]
+        heading = math.atan2(dy, dx) if math.hypot(dx, dy) > 0 else path[-1][2]
+        for k in range(1, math.ceil(beyond_m / spacing_m) + 1):
+            d = k * spacing_m
+            kept.append((path[-1][0] + d * math.cos(heading), path[-1][1] + d * math.sin(heading),
+                         heading))  # fmt: skip
+    return np.array(kept, dtype=float).reshape(-1, 3)
 
 
 @settings(max_examples=80, deadline=None)
@@ -256,14 +272,31 @@ def _odom_future_reference(pose, future, window_m, spacing_m):
     st.floats(0.5, 6.0),
     st.sampled_from([0.01, 0.025, 0.1]),
 )
-def test_odom_future_matches_reference(steps, window, spacing):
+def test_odom_future_matches_reference(steps, horizon, spacing):
     xy = np.cumsum(np.array(steps, float).reshape(-1, 2), axis=0)
     future = np.column_stack([xy, np.zeros(len(xy))]) if len(xy) else np.zeros((0, 3))
     pose = np.zeros(3)
-    got = odom_future(pose, future, window, spacing, chunk=64)
-    want = _odom_future_reference(pose, future, window, spacing)
+    got = odom_future(pose, future, horizon, 1.5, spacing, chunk=64)
+    want = _odom_future_reference(pose, future, horizon, 1.5, spacing)
     assert got.shape == want.shape
     assert np.allclose(got, want)
+
+
+def test_odom_future_of_a_loop_does_not_end_where_the_robot_is():
+    # A 1 m square driven twice at 2 cm steps: any path of 4 m ends back at the start.
+    side = np.arange(0.0, 1.0, 0.02)
+    one = np.concatenate([
+        np.column_stack([side, 0 * side]), np.column_stack([1 + 0 * side, side]),
+        np.column_stack([1 - side, 1 + 0 * side]), np.column_stack([0 * side, 1 - side]),
+    ])  # fmt: skip
+    loop = np.column_stack([np.concatenate([one, one, [[0.0, 0.0]]]), np.zeros(2 * len(one) + 1)])
+    plan = odom_future(loop[0], loop[1:], 4.0, 8.0)
+    # the driven 4 m come back to the start, then the plan goes on straight off any costmap
+    assert np.hypot(*plan[plan.shape[0] - 321, :2]) < 0.03
+    assert np.hypot(*plan[-1, :2]) > 7.9
+    # near the recording's end the last pose is the end of the plan: the goal
+    tail = odom_future(loop[-10], loop[-9:], 4.0, 8.0)
+    assert tail[-1] == pytest.approx(loop[-1])
 
 
 def test_without_tf_the_odometry_is_odom_to_base(tmp_path):

@@ -75,3 +75,24 @@ def test_neato_bags_replay_through_every_planner(tmp_path, name, planner):
     assert 190 <= len(run.ticks) <= 201  # 10 s at 20 Hz, from where all inputs exist
     assert run.ticks["rec_vx"].notna().any()  # the recorded /cmd_vel lines up
     assert (out / "replay.mcap").exists() == (planner == "dwa")
+
+
+def test_neato_replay_reports_collisions_overlaps_and_held_commands(tmp_path):
+    """The obstacle avoider through dwa with the Ridgeback's footprint: a footprint far larger
+    than the Neato's, so the recorded pose is often in collision, and the summary says so."""
+    import numpy as np
+
+    from dwatune.replay import ReplayOptions, run_replay
+
+    path = shared("neato_obstacle_avoider_ros2")
+    options = ReplayOptions(plan="odom-future", end_s=15.0)
+    result = run_replay([path], "dwa", ["profiles/ridgeback_dwa.yaml"], options=options)
+    ticks, summary = result.ticks, result.summary
+    assert summary["actual_collisions"] > 0.05 * summary["ticks"]
+    assert any("footprint or the costmap settings" in n for n in summary["notes"])
+    assert not (ticks["predicted_collision"] & (ticks["status"] == "ok")).any()
+    assert not np.isinf(ticks.select_dtypes("number").to_numpy(dtype=float)).any()
+    # 88 commands in 32 s, held 0.5 s: most ticks have one (nearest within one tick: a third)
+    assert summary["recorded_command_ticks"] > 0.6 * summary["ticks"]
+    # the avoider drives on and on: its odom-future plan never ends in reach
+    assert summary["goal_reached"] == 0

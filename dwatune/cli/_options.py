@@ -11,6 +11,8 @@ import typer
 from dwatune.errors import UsageError
 from dwatune.recording import ReadOptions
 from dwatune.recording.streams import frame_name
+from dwatune.recording.ticks import VelocitySource
+from dwatune.replay.run import CMD_HOLD_S as CMD_HOLD_S
 from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
 
 Recordings = Annotated[
@@ -117,6 +119,30 @@ def read_options(
 
 PLANS = ("recorded", "odom-future")
 COSTMAPS = ("scans", "recorded")
+VELOCITIES = ("odometry", "poses")
+FutureHorizon = Annotated[
+    float | None,
+    typer.Option(
+        "--future-horizon",
+        help="odom-future: metres of the driven path ahead in the plan, which then goes on "
+        "straight off the costmap (default: half the costmap's smaller side).",
+    ),
+]
+CmdHold = Annotated[
+    float,
+    typer.Option(
+        "--cmd-hold",
+        help="A recorded command counts for this many seconds (a base driver holds it until "
+        "its timeout; diff_drive_controller's is 0.5 s).",
+    ),
+]
+VelocityFrom = Annotated[
+    str,
+    typer.Option(
+        "--velocity-from",
+        help="The planners' velocity: 'odometry' (its twist) or 'poses' (derived from them).",
+    ),
+]
 
 
 def replay_options(
@@ -126,16 +152,42 @@ def replay_options(
     read: ReadOptions,
     start_s: float | None = None,
     end_s: float | None = None,
+    future_horizon_m: float | None = None,
+    cmd_hold_s: float = CMD_HOLD_S,
+    velocity_from: str = "odometry",
 ) -> ReplayOptions:
-    """The library's :class:`ReplayOptions` from ``--plan``, ``--costmap``, ``--from``, ``--to``.
+    """The library's :class:`ReplayOptions` from ``--plan``, ``--costmap``, ``--from``, ``--to``,
+    ``--future-horizon``, ``--cmd-hold`` and ``--velocity-from``.
 
     Raises:
-        UsageError: ``--plan`` or ``--costmap`` is not one of its choices.
+        UsageError: A choice is not one of its choices, or a number is out of range.
     """
-    for flag, value, choices in (("--plan", plan, PLANS), ("--costmap", costmap, COSTMAPS)):
+    if future_horizon_m is not None and not (
+        math.isfinite(future_horizon_m) and future_horizon_m > 0.0
+    ):
+        msg = f"--future-horizon {future_horizon_m}: expected a positive number of metres"
+        raise UsageError(msg)
+    if not cmd_hold_s >= 0.0:
+        msg = f"--cmd-hold {cmd_hold_s}: expected 0 or more seconds"
+        raise UsageError(msg)
+    for flag, value, choices in (
+        ("--plan", plan, PLANS),
+        ("--costmap", costmap, COSTMAPS),
+        ("--velocity-from", velocity_from, VELOCITIES),
+    ):
         if value not in choices:
             msg = f"{flag} {value!r}: expected one of {', '.join(choices)}"
             raise UsageError(msg)
     plan_choice: PlanChoice = "odom-future" if plan == "odom-future" else "recorded"
     costmap_choice: CostmapChoice = "recorded" if costmap == "recorded" else "scans"
-    return ReplayOptions(start_s, end_s, plan_choice, costmap_choice, read)
+    velocity: VelocitySource = "poses" if velocity_from == "poses" else "odometry"
+    return ReplayOptions(
+        start_s,
+        end_s,
+        plan_choice,
+        costmap_choice,
+        read,
+        future_horizon_m=future_horizon_m,
+        cmd_hold_s=cmd_hold_s,
+        velocity_from=velocity,
+    )

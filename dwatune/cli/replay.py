@@ -54,6 +54,9 @@ def command(
     costmap_topic: o.CostmapTopic = None,
     static_tf: o.StaticTf = None,
     tf_tolerance: o.TfTolerance = 0.2,
+    future_horizon: o.FutureHorizon = None,
+    cmd_hold: o.CmdHold = o.CMD_HOLD_S,
+    velocity_from: o.VelocityFrom = "odometry",
 ) -> None:
     """Ask the planner what it would command at every tick; write ticks, summary and manifest."""
     code = 0
@@ -69,7 +72,14 @@ def command(
             tf_tolerance=tf_tolerance,
         )
         options = o.replay_options(
-            plan=plan, costmap=costmap, read=read, start_s=from_s, end_s=to_s
+            plan=plan,
+            costmap=costmap,
+            read=read,
+            start_s=from_s,
+            end_s=to_s,
+            future_horizon_m=future_horizon,
+            cmd_hold_s=cmd_hold,
+            velocity_from=velocity_from,
         )
         groups = group_recordings(recordings)
         for paths in groups:
@@ -148,8 +158,16 @@ def _print_summary(result: ReplayResult, folder: Path) -> None:
         f"ticks {s['ticks']} ({_fmt(s['span_s'][0], 2)} to {_fmt(s['span_s'][1], 2)} s), "
         f"no valid trajectory {s['no_valid_trajectory']} ({share:.1f} %), "
         f"predicted collisions {s['predicted_collisions']}, "
+        f"footprint overlaps {s.get('footprint_overlaps', 0)}, "
+        f"recorded pose in collision {s['actual_collisions']}, "
         f"min clearance {_fmt(s['min_clearance_m'])} m"
     )
+    stdout.print(
+        f"recorded command on {s.get('recorded_command_ticks', 0)} of {s['ticks']} ticks "
+        f"(each held {result.manifest['options'].get('cmd_hold_s', 0)} s)"
+    )
+    for note in s.get("notes", []):
+        stdout.print(f"note: {note}")
     table = Table(show_edge=False, pad_edge=False)
     for col in ("axis", "mean", "std", "min", "max", "rec ticks", "RMSE", "Pearson r"):
         table.add_column(col, justify="left" if col == "axis" else "right")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from array import array
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -12,7 +12,9 @@ from typing import Any
 import numpy as np
 
 from dwatune.errors import RecordingError
+from dwatune.geometry import yaw_from_quaternion
 from dwatune.recording.clock import Clock, measure_clock
+from dwatune.recording.odometry import check_twist
 from dwatune.recording.roles import TF, Roles, assign_roles
 from dwatune.recording.source import Source, open_source
 from dwatune.recording.streams import I64, frame_name, stamp_ns
@@ -94,10 +96,14 @@ def describe(
         frames: dict[tuple[str, str], list[int]] = {}
         # Every tf message is read for the frames; the fast decoder keeps that cheap.
         tf_topics = {t: src.fast_decoder(t) for t, m in src.topics.items() if m.msgtype == TF}
+        # Every odometry message too, to compare its twist with its poses.
+        odom = _OdomRows(src, roles.odom) if roles.odom and roles.odom in src.topics else None
         for topic, t, data in src.raw(src.topics):
             receive[topic].append(t)
             if not src.topics[topic].decodes or topic in failed:
                 continue
+            if odom is not None and topic == odom.topic:
+                odom.add(t, data)
             static = topic == roles.tf_static
             index = len(receive[topic]) - 1
             sampling = index % max(1, src.topics[topic].count // _HEADER_SAMPLES) == 0
@@ -121,7 +127,51 @@ def describe(
                 )
             if sampling:
                 samples[topic].append((t, msg))
-        return _summary(src, roles, receive, samples, failed, frames)
+        info = _summary(src, roles, receive, samples, failed, frames)
+        if odom is not None:
+            info.replay.extend(odom.check())
+        return info
+
+
+@dataclass(slots=True)
+class _OdomRows:
+    """The odometry's time, pose and twist of every message, for :func:`check_twist`."""
+
+    src: Source
+    topic: str
+    rows: list[tuple[float, ...]] = field(default_factory=list)
+    _fast: Callable[[bytes | memoryview], Any] | None = field(init=False, default=None)
+
+    def __post_init__(self) -> None:
+        self._fast = self.src.fast_decoder(self.topic)
+
+    def add(self, receive: int, data: bytes | memoryview) -> None:
+        fields = self._fast(data) if self._fast is not None else None
+        if fields is not None:
+            stamp, _, _, (x, y, qx, qy, qz, qw), (vx, vy, wz) = fields
+        else:
+            try:
+                msg = self.src.decode(self.topic, data)
+            except RecordingError:
+                return
+            stamp = stamp_ns(msg.header)
+            x, y = msg.pose.pose.position.x, msg.pose.pose.position.y
+            q = msg.pose.pose.orientation
+            qx, qy, qz, qw = q.x, q.y, q.z, q.w
+            t = msg.twist.twist
+            vx, vy, wz = t.linear.x, t.linear.y, t.angular.z
+        self.rows.append((stamp or receive, x, y, qx, qy, qz, qw, vx, vy, wz))
+
+    def check(self) -> list[str]:
+        """One line per axis on which the twist disagrees with the poses."""
+        if len(self.rows) < 2:
+            return []
+        a = np.array(self.rows, dtype=np.float64)
+        order = np.argsort(a[:, 0], kind="stable")
+        a = a[order]
+        t = a[:, 0].astype(np.int64)
+        pose = np.column_stack([a[:, 1], a[:, 2], yaw_from_quaternion(*a[:, 3:7].T)])
+        return [d.describe(self.topic) for d in check_twist(t, pose, a[:, 7:10])]
 
 
 def _add_frames(

@@ -143,14 +143,20 @@ class Recording:
         start_ns: int | None = None,
         end_ns: int | None = None,
         plan_time: Literal["stamp", "tick"] = "stamp",
-        future_window_m: float = 6.0,
+        future_horizon_m: float = 3.0,
+        cmd_hold_s: float = 0.0,
+        velocity_from: Literal["odometry", "poses"] = "odometry",
     ) -> Iterator[Frame]:
         """Yield a :class:`Frame` every ``1 / frequency`` s over the span where the inputs exist.
 
-        ``plan="odom-future"`` substitutes the robot's own recorded path from each tick on,
-        cut where it leaves a square of ``future_window_m`` centred on the robot.
-        ``plan_time="stamp"`` moves a plan into odom with the transform at the plan's stamp;
-        ``"tick"`` uses the transform at the tick, as move_base's plan transform does.
+        ``plan="odom-future"`` substitutes the robot's own recorded path from each tick on, over
+        ``future_horizon_m`` of path (then straight on, off the costmap, unless the recording
+        ends first: only its last pose is a goal). ``plan_time="stamp"`` moves a plan into odom
+        with the transform at the plan's stamp; ``"tick"`` uses the transform at the tick, as
+        move_base's plan transform does. The recorded command is the nearest within one tick,
+        else the last one at most ``cmd_hold_s`` old. ``velocity_from="poses"`` gives the
+        velocity the odometry's poses imply instead of its twist (a warning says when the two
+        disagree).
 
         Raises:
             RecordingError: A needed input is missing, or the span is empty.
@@ -166,7 +172,9 @@ class Recording:
             start_ns=start_ns,
             end_ns=end_ns,
             plan_time=plan_time,
-            future_window_m=future_window_m,
+            future_horizon_m=future_horizon_m,
+            cmd_hold_s=cmd_hold_s,
+            velocity_from=velocity_from,
         )
 
 

@@ -2,7 +2,8 @@
 
 At each tick the planner sees the latest message of each input at or before the tick, as a
 controller running in move_base would; the recorded command is the one nearest in time, within
-one tick. Scans and plans are moved into the odom frame once per message, not once per tick.
+one tick, or the last one while a base driver would still hold it. Scans and plans are moved
+into the odom frame once per message, not once per tick.
 """
 
 from __future__ import annotations
@@ -18,10 +19,13 @@ from numpy.typing import NDArray
 
 from dwatune.errors import RecordingError, TransformError, UsageError
 from dwatune.geometry import compose
+from dwatune.recording.odometry import check_twist, pose_velocity
 from dwatune.recording.streams import F64, I64, ScanStream
 from dwatune.types import Frame, Path2D, Scan
 
 log = logging.getLogger(__name__)
+
+VelocitySource = Literal["odometry", "poses"]
 
 if TYPE_CHECKING:
     from dwatune.recording.load import PlanSource, Recording, Timed
@@ -136,35 +140,58 @@ class _ScanMover:
 
 
 def odom_future(
-    pose: F64, future: F64, window_m: float, spacing_m: float = 0.025, chunk: int = 256
+    pose: F64,
+    future: F64,
+    horizon_m: float,
+    beyond_m: float | None = None,
+    spacing_m: float = 0.025,
+    chunk: int = 256,
 ) -> F64:
-    """The path ``future`` (the recorded poses from now on) while it stays near the robot.
+    """The path ``future`` (the recorded poses from now on) over ``horizon_m`` of path ahead.
 
-    The path starts at ``pose`` and ends before the first pose outside the square of side
-    ``window_m`` centred on ``pose``, or after ``2 * window_m`` of path (a robot circling inside
-    the window); of each ``spacing_m`` of path one pose is kept (a robot standing still gives
-    one). Reads ``future`` a chunk at a time, so the cost follows the path kept, not the
-    recording's length.
+    The path starts at ``pose`` and keeps the poses within ``horizon_m`` of path length; of each
+    ``spacing_m`` of path one pose is kept (a robot standing still gives one). Only the
+    recording's last pose may end it: a path cut by the horizon goes on straight, in the
+    direction it was heading, for ``beyond_m`` more (default ``4 * horizon_m``), so that its end,
+    which the planners take for the goal, is off the costmap and never reached (a loop drive
+    would otherwise end its plan where the robot is). Reads ``future`` a chunk at a time, so the
+    cost follows the path kept, not the recording's length.
     """
-    half = window_m / 2.0
     parts, length, last = [pose[None, :]], 0.0, pose
+    cut = False
     for start in range(0, future.shape[0], chunk):
         block = future[start : start + chunk]
-        inside = np.all(np.abs(block[:, :2] - pose[:2]) <= half, axis=1)
-        stop = block.shape[0] if inside.all() else int(np.argmin(inside))
-        block = block[:stop]
         steps = np.hypot(*np.diff(np.vstack([last[None, :2], block[:, :2]]), axis=0).T)
         arc = length + np.cumsum(steps)
-        within = arc <= 2.0 * window_m
+        within = arc <= horizon_m
         parts.append(block[within])
-        if stop < inside.shape[0] or not within.all() or block.shape[0] == 0:
+        if not within.all():
+            cut = True
             break
         length, last = float(arc[-1]), block[-1]
     path = np.concatenate(parts)
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path[:, :2], axis=0).T))])
     bins = np.floor(arc / spacing_m)
     keep = np.concatenate([[True], bins[1:] != bins[:-1]])
-    return np.asarray(path[keep], np.float64)
+    kept = np.asarray(path[keep], np.float64)
+    if not cut:
+        return kept
+    tail = _straight_on(path, arc, 4.0 * horizon_m if beyond_m is None else beyond_m, spacing_m)
+    return np.concatenate([kept, tail])
+
+
+def _straight_on(path: F64, arc: F64, length_m: float, spacing_m: float) -> F64:
+    """Poses (K, 3) going on from ``path``'s end for ``length_m``, ``spacing_m`` apart, in the
+    direction of its last ``spacing_m`` of travel (its last yaw where it did not move)."""
+    end = path[-1]
+    back = int(np.searchsorted(arc, arc[-1] - spacing_m, side="right")) - 1
+    dx, dy = end[:2] - path[max(back, 0), :2]
+    heading = math.atan2(dy, dx) if math.hypot(dx, dy) > 0.0 else float(end[2])
+    steps = spacing_m * np.arange(1, math.ceil(length_m / spacing_m) + 1)
+    return np.column_stack(
+        [end[0] + steps * math.cos(heading), end[1] + steps * math.sin(heading),
+         np.full(steps.shape[0], heading)]
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,6 +204,8 @@ class TickGrid:
     count: int
     with_goal: bool
     """Whether the recorded goal can be moved into odom (else frames have no goal)."""
+    velocity: F64 | None = None
+    """Each odometry message's velocity from its poses, used instead of its twist (else None)."""
 
 
 def tick_grid(
@@ -187,9 +216,11 @@ def tick_grid(
     require_scans: bool,
     start_ns: int | None,
     end_ns: int | None,
+    velocity_from: VelocitySource = "odometry",
 ) -> TickGrid:
     """The ticks :meth:`Recording.ticks` yields (see there); needs the scans' times and
-    geometry, not their beams.
+    geometry, not their beams. Warns when the odometry's twist disagrees with its poses;
+    ``velocity_from="poses"`` gives the frames the poses' velocity instead of the twist.
 
     Raises:
         UsageError: The frequency is out of range.
@@ -213,7 +244,18 @@ def tick_grid(
             raise RecordingError(msg)
     period = round(1e9 / frequency)
     with_goal = rec.goal is not None and _goal_connected(rec)
-    return TickGrid(lo, period, (hi - lo) // period + 1, with_goal)
+    odom = rec.require_odom()
+    velocity = None
+    if velocity_from == "odometry":
+        for found in check_twist(odom.t, odom.stream.pose, odom.stream.twist):
+            log.warning("%s: %s", rec.name, found.describe(odom.stream.topic))
+    elif velocity_from == "poses":
+        # NaN only where no other message exists at all: standing still
+        velocity = np.nan_to_num(pose_velocity(odom.t, odom.stream.pose), nan=0.0)
+    else:
+        msg = f"velocity source {velocity_from!r}: expected odometry or poses"
+        raise UsageError(msg)
+    return TickGrid(lo, period, (hi - lo) // period + 1, with_goal, velocity)
 
 
 def grid_frames(
@@ -224,12 +266,36 @@ def grid_frames(
     plan: PlanSource,
     require_scans: bool,
     plan_time: Literal["stamp", "tick"],
-    future_window_m: float,
+    future_horizon_m: float,
+    future_beyond_m: float | None = None,
+    cmd_hold_s: float = 0.0,
 ) -> Iterator[Frame]:
     """The frames of ticks ``ticks`` (a part of ``range(grid.count)``) of ``grid``, from
-    ``rec``, whose scans may be only those the ticks see (the rest as when ``grid`` was made)."""
+    ``rec``, whose scans may be only those the ticks see (the rest as when ``grid`` was made).
+
+    The odom-future plan is :func:`odom_future` over ``future_horizon_m`` (going on
+    ``future_beyond_m`` where cut); a tick's recorded command is the one nearest within one
+    tick, else the last one before it if at most ``cmd_hold_s`` old (a base driver holds it
+    until its timeout).
+    """
+    if not (math.isfinite(future_horizon_m) and future_horizon_m > 0.0):
+        msg = f"future horizon {future_horizon_m} m: expected a positive number of metres"
+        raise UsageError(msg)
+    if not (cmd_hold_s >= 0.0 and not math.isnan(cmd_hold_s)):
+        msg = f"command hold {cmd_hold_s} s: expected 0 or more seconds"
+        raise UsageError(msg)
     movers = [_ScanMover(rec, timed) for timed in rec.scans] if require_scans else []
-    return _generate(rec, movers, grid, ticks, plan, plan_time, future_window_m)
+    future = _Future(future_horizon_m, future_beyond_m)
+    hold_ns = round(cmd_hold_s * 1e9) if math.isfinite(cmd_hold_s) else 2**62
+    return _generate(rec, movers, grid, ticks, plan, plan_time, future, hold_ns)
+
+
+@dataclass(frozen=True, slots=True)
+class _Future:
+    """How odom-future plans are cut (see :func:`odom_future`)."""
+
+    horizon_m: float
+    beyond_m: float | None
 
 
 def iter_ticks(
@@ -241,14 +307,16 @@ def iter_ticks(
     start_ns: int | None,
     end_ns: int | None,
     plan_time: Literal["stamp", "tick"],
-    future_window_m: float,
+    future_horizon_m: float,
+    cmd_hold_s: float = 0.0,
+    velocity_from: VelocitySource = "odometry",
 ) -> Iterator[Frame]:
     """The generator behind :meth:`Recording.ticks` (see there)."""
-    grid = tick_grid(
-        rec, frequency, plan=plan, require_scans=require_scans, start_ns=start_ns, end_ns=end_ns
-    )
+    grid = tick_grid(rec, frequency, plan=plan, require_scans=require_scans, start_ns=start_ns,
+                     end_ns=end_ns, velocity_from=velocity_from)  # fmt: skip
     return grid_frames(rec, grid, range(grid.count), plan=plan, require_scans=require_scans,
-                       plan_time=plan_time, future_window_m=future_window_m)  # fmt: skip
+                       plan_time=plan_time, future_horizon_m=future_horizon_m,
+                       cmd_hold_s=cmd_hold_s)  # fmt: skip
 
 
 def _check_frames(rec: Recording, plan: PlanSource, require_scans: bool) -> None:
@@ -290,6 +358,17 @@ def _nearest_many(times: I64, at: I64, within: int) -> list[int]:
     return np.where(np.abs(times[pick] - at) <= within, pick, -1).tolist()  # type: ignore[no-any-return]
 
 
+def _held_many(times: I64, at: I64, within: int, hold: int) -> list[int]:
+    """For each of ``at``, :func:`_nearest_many`'s index, else the last time before it if at
+    most ``hold`` ns earlier (else -1)."""
+    nearest = np.asarray(_nearest_many(times, at, within), dtype=np.intp)
+    if hold <= 0 or times.shape[0] == 0:
+        return nearest.tolist()  # type: ignore[no-any-return]
+    latest = np.asarray(_latest_many(times, at), dtype=np.intp)
+    fresh = (latest >= 0) & (at - times[np.maximum(latest, 0)] <= hold)
+    return np.where(nearest >= 0, nearest, np.where(fresh, latest, -1)).tolist()  # type: ignore[no-any-return]
+
+
 # Tick times are resolved to message indices this many at a time: vectorised, bounded memory.
 _BLOCK = 1024
 
@@ -301,7 +380,8 @@ def _generate(
     ticks: range,
     plan: PlanSource,
     plan_time: Literal["stamp", "tick"],
-    window: float,
+    future: _Future,
+    hold_ns: int,
 ) -> Iterator[Frame]:
     o = rec.require_odom()
     scan_cache: list[tuple[int, Scan | None]] = [(-1, None) for _ in movers]
@@ -315,7 +395,7 @@ def _generate(
         scan_i = [_latest_many(m.timed.t, at) for m in movers]
         plan_i = _latest_many(rec.plan.t, at) if rec.plan is not None else no_index
         goal_i = _latest_many(rec.goal.t, at) if rec.goal is not None and with_goal else no_index
-        cmd_i = _nearest_many(rec.cmd.t, at, period) if rec.cmd is not None else no_index
+        cmd_i = _held_many(rec.cmd.t, at, period, hold_ns) if rec.cmd is not None else no_index
         moves = _Moves(rec, at if plan_time == "tick" else None)
         for b, t in enumerate(at.tolist()):
             i = odom_i[b]
@@ -337,13 +417,14 @@ def _generate(
                     plan_cache = (pi, _plan_at(rec, moves, pi, b))
                 path = plan_cache[1]
             elif plan == "odom-future":
-                path = Path2D(odom_future(pose, o.stream.pose[i + 1 :], window), rec.odom_frame, t)
+                poses = odom_future(pose, o.stream.pose[i + 1 :], future.horizon_m, future.beyond_m)
+                path = Path2D(poses, rec.odom_frame, t)
             ci = cmd_i[b]
             yield Frame(
                 index=first + b,
                 time_ns=t,
                 pose=pose.copy(),
-                velocity=o.stream.twist[i].copy(),
+                velocity=(o.stream.twist if grid.velocity is None else grid.velocity)[i].copy(),
                 scans=tuple(scans),
                 plan=path,
                 goal=_goal(rec, moves, goal_i[b], b),

@@ -97,6 +97,9 @@ def collect(
         "to_s": replay.options.end_s,
         "plan": replay.options.plan,
         "costmap": replay.options.costmap,
+        "future_horizon_m": replay.options.future_horizon_m,
+        "cmd_hold_s": replay.options.cmd_hold_s,
+        "velocity_from": replay.options.velocity_from,
         "controller_frequency": replay.profile.controller_frequency,
     }
     manifest = build_manifest(

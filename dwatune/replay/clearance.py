@@ -1,24 +1,34 @@
 """How close a trajectory comes to obstacles: predicted collisions and clearance in metres.
 
-The footprint's outline (the part base_local_planner checks) is sampled every quarter cell;
-clearance is the smallest distance from a sampled outline point's cell to the nearest lethal
-cell, cell centre to cell centre, over every pose of the trajectory. It is 0 when the outline
-crosses a lethal cell: a predicted collision.
+Two views of one trajectory, kept apart because they can disagree:
+
+- the planner's own model: costmap_2d's footprint check (each outline edge rasterised by
+  Bresenham between its vertex cells) at every pose; a lethal or unknown cell there is a
+  ``predicted_collision``, so a trajectory the planner chose as legal never is one;
+- the geometry: the outline sampled every quarter cell; clearance is the smallest distance from
+  a sampled point's cell to the nearest lethal cell, cell centre to cell centre, over every
+  pose. It is 0 when the true outline touches a lethal cell; where the planner's raster stepped
+  over that cell, it is a ``footprint_overlap``.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
 from dwatune.footprint import Footprint
+from dwatune.planners.footprint_cost import footprint_costs
 from dwatune.types import Costmap
 
 F64 = NDArray[np.float64]
+# footprint_cost's answers for an outline over an unknown (-2) or lethal (-1) cell; -3 (off the
+# map) rejects a trajectory too but is no collision
+_COLLIDES = (-2.0, -1.0)
 
 
 def outline_points(footprint: Footprint, spacing: float) -> F64:
@@ -163,3 +173,25 @@ def constant_velocity_rollout(pose: F64, command: F64, horizon_s: float, step_s:
         y += (vx * math.sin(th) + vy * math.cos(th)) * step_s
         th += w * step_s
     return out
+
+
+def judge_rollout(
+    distance: ObstacleDistance, footprint: Footprint, poses: F64 | None
+) -> dict[str, Any]:
+    """The row fields of a trajectory ``poses`` (T, 3), or of none: ``clearance_m`` (NaN with
+    no trajectory, no outline point on the map, or no lethal cell to be clear of),
+    ``predicted_collision`` (the planner's footprint check meets a lethal or unknown cell at
+    some pose) and
+    ``footprint_overlap`` (the geometric outline touches a lethal cell where that check did
+    not)."""
+    if poses is None or poses.shape[0] == 0:
+        return {"clearance_m": math.nan, "predicted_collision": False, "footprint_overlap": False}
+    p = np.ascontiguousarray(poses, dtype=np.float64)
+    clearance = distance.along(footprint, p)
+    costs = footprint_costs(distance.costmap, footprint.vertices, p)
+    predicted = bool(np.isin(costs, _COLLIDES).any())
+    return {
+        "clearance_m": clearance if math.isfinite(clearance) else math.nan,
+        "predicted_collision": predicted,
+        "footprint_overlap": bool(clearance == 0.0) and not predicted,
+    }

@@ -25,12 +25,14 @@ from dwatune.errors import RecordingError, UsageError
 from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile, resolve_profile
 from dwatune.recording import ReadOptions, Recording, open_recording
-from dwatune.recording.ticks import TickGrid, grid_frames, tick_grid
+from dwatune.recording.ticks import TickGrid, VelocitySource, grid_frames, tick_grid
 from dwatune.recording.windows import ScanWindows
-from dwatune.replay.clearance import ObstacleDistance, constant_velocity_rollout
+from dwatune.replay.clearance import ObstacleDistance, constant_velocity_rollout, judge_rollout
 from dwatune.types import Decision, DecisionStatus, Frame, PlannerInput, SampleStatus
 
 log = logging.getLogger(__name__)
+
+DBL_MAX = float(np.finfo(np.float64).max)
 
 PlanChoice = Literal["recorded", "odom-future"]
 CostmapChoice = Literal["scans", "recorded"]
@@ -43,6 +45,8 @@ _GROUP[[SampleStatus.COLLISION, SampleStatus.OFF_MAP, SampleStatus.NO_PATH]] = 2
 _GROUP[SampleStatus.OSCILLATION] = 2
 # Horizon (s) over which a command without a rollout (eband) is checked for collisions.
 COMMAND_HORIZON_S = 1.7
+# diff_drive_controller's cmd_vel_timeout default, the base driver timeout most robots run
+CMD_HOLD_S = 0.5
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +62,12 @@ class ReplayOptions:
     """Ticks planned per read of the scans' beams and the plans' poses, so that memory does not
     grow with the recording; None reads them all up front. The results are the same either
     way."""
+    future_horizon_m: float | None = None
+    """odom-future: metres of path ahead in the plan (None: half the costmap's smaller side)."""
+    cmd_hold_s: float = CMD_HOLD_S
+    """A recorded command counts for this long after it (the base driver's command timeout)."""
+    velocity_from: VelocitySource = "odometry"
+    """The planners' velocity: the odometry's twist, or the velocity its poses imply."""
 
     def __post_init__(self) -> None:
         if self.window_s is not None and not (math.isfinite(self.window_s) and self.window_s > 0.0):
@@ -112,6 +122,7 @@ class Replay:
             require_scans=opts.costmap == "scans",
             start_ns=start_ns,
             end_ns=end_ns,
+            velocity_from=opts.velocity_from,
         )
         distance: ObstacleDistance | None = None
         for frame in self._frames(grid):
@@ -144,13 +155,17 @@ class Replay:
         """The frames of ``grid``; with a window, a window of ticks at a time, each from the
         recording with only the scans and plans those ticks see (their beams and poses read
         then)."""
-        rec, opts = self.recording, self.options
+        rec, opts, cm = self.recording, self.options, self.profile.costmap
         scans = opts.costmap == "scans"
+        horizon = opts.future_horizon_m or min(cm.width, cm.height) / 2.0
         kwargs: dict[str, Any] = {
             "plan": opts.plan,
             "require_scans": scans,
             "plan_time": "tick",
-            "future_window_m": 6.0,
+            "future_horizon_m": horizon,
+            # far enough that the plan's end is off the costmap wherever the robot is
+            "future_beyond_m": math.hypot(cm.width, cm.height) + horizon,
+            "cmd_hold_s": opts.cmd_hold_s,
         }
         if opts.window_s is None:
             yield from grid_frames(rec, grid, range(grid.count), **kwargs)
@@ -234,33 +249,36 @@ def _row(
         row["samples_collision_free"] = n - limited - illegal
         row["samples_kept"] = int(np.count_nonzero(status == SampleStatus.KEPT))
         chosen = samples.chosen
-        row["best_total"] = samples.total[chosen] if chosen >= 0 else math.nan
+        row["best_total"] = _applicable(samples.total[chosen]) if chosen >= 0 else math.nan
         terms = (
-            samples.terms[chosen].tolist() if chosen >= 0 else [math.nan] * len(samples.term_names)
+            [_applicable(v) for v in samples.terms[chosen].tolist()]
+            if chosen >= 0
+            else [math.nan] * len(samples.term_names)
         )
         row.update(zip(_term_columns(samples.term_names), terms, strict=True))
         rollout = samples.chosen_rollout
     else:
         row.update(samples_tried=0, samples_within_limits=0, samples_collision_free=0)
-        row.update(samples_kept=0, best_total=decision.cost)
+        row.update(samples_kept=0, best_total=_applicable(decision.cost))
         rollout = None
     moving = bool(np.any(decision.command != 0.0))
     if rollout is None and decision.status is DecisionStatus.OK and moving:
         rollout = constant_velocity_rollout(
             frame.pose, decision.command, COMMAND_HORIZON_S, 1.0 / profile.controller_frequency
         )
-    if rollout is None or rollout.shape[0] == 0:
-        row["clearance_m"] = math.nan
-        row["predicted_collision"] = False
-    else:
-        row["clearance_m"] = distance.along(profile.footprint, rollout)
-        row["predicted_collision"] = bool(row["clearance_m"] == 0.0)
+    row.update(judge_rollout(distance, profile.footprint, rollout))
     here = distance.along(profile.footprint, frame.pose[None, :])
-    row["actual_clearance_m"] = here
+    row["actual_clearance_m"] = here if math.isfinite(here) else math.nan
     row["actual_collision"] = bool(here == 0.0)
     row["costmap_ms"] = 1e3 * costmap_s
     row["plan_ms"] = 1e3 * plan_s
     return row
+
+
+def _applicable(value: float) -> float:
+    """``value``, or NaN where it is not a real figure: an infinite total, or a term of
+    DBL_MAX (dwa's map-grid critics on a stop or rotate check, whose grids were never made)."""
+    return float(value) if abs(value) < DBL_MAX else math.nan
 
 
 @functools.lru_cache(maxsize=32)

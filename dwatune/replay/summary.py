@@ -9,6 +9,10 @@ import numpy as np
 import pandas as pd
 
 AXES = ("vx", "vy", "omega")
+ACTUAL_COLLISION_SHARE = 0.05
+"""Share of ticks with the recorded pose in collision above which the summary says the footprint
+or the costmap settings are likely wrong for the robot: a robot that really drove is not inside
+an obstacle, so beyond a few ticks of sensor noise or a person brushing past, the model is."""
 
 
 def _f(value: Any) -> float | None:
@@ -49,7 +53,12 @@ def summarize(ticks: pd.DataFrame, stale_odometry_s: float = 0.2) -> dict[str, A
     out["no_valid_share"] = out["no_valid_trajectory"] / n
     out["goal_reached"] = int((status == "goal_reached").sum())
     out["predicted_collisions"] = int(ticks["predicted_collision"].sum())
+    overlaps = ticks.get("footprint_overlap", None)
+    out["footprint_overlaps"] = 0 if overlaps is None else int(overlaps.sum())
     out["actual_collisions"] = int(ticks["actual_collision"].sum())
+    out["actual_collision_share"] = out["actual_collisions"] / n
+    out["recorded_command_ticks"] = int(ticks["rec_vx"].notna().sum())
+    out["notes"] = _notes(out)
     clear = ticks["clearance_m"].to_numpy(dtype=float)
     finite = clear[np.isfinite(clear)]
     out["min_clearance_m"] = _f(finite.min()) if finite.size else None
@@ -77,3 +86,22 @@ def summarize(ticks: pd.DataFrame, stale_odometry_s: float = 0.2) -> dict[str, A
     cost_ms = ticks["costmap_ms"].to_numpy(dtype=float)
     out["costmap_ms"] = {"mean": _f(cost_ms.mean()), "p99": _f(np.percentile(cost_ms, 99))}
     return out
+
+
+def _notes(out: dict[str, Any]) -> list[str]:
+    """One line per figure of the summary that needs explaining."""
+    notes = []
+    n, actual = out["ticks"], out["actual_collisions"]
+    if actual and out["actual_collision_share"] >= ACTUAL_COLLISION_SHARE:
+        notes.append(
+            f"the recorded pose is in collision on {actual} of {n} ticks "
+            f"({100.0 * actual / n:.1f} %): the footprint or the costmap settings (inflation, "
+            "obstacle range, sensor frames) are likely wrong for this robot"
+        )
+    if out["footprint_overlaps"]:
+        notes.append(
+            f"footprint overlaps {out['footprint_overlaps']}: the chosen trajectory's true "
+            "outline touches a lethal cell that the planner's footprint check (the originals' "
+            "Bresenham raster of the outline) steps over, so the planner judged it legal"
+        )
+    return notes
