@@ -129,7 +129,8 @@ def test_an_ok_decision_is_never_a_predicted_collision(name, world, heading, spe
     inp = PlannerInput(costmap, np.array([0.0, 0.0, yaw]), np.array([speed, 0.0, 0.0]), plan)
     decision = planner.plan(inp)
     samples = decision.samples
-    rollout = None if samples is None else samples.chosen_rollout
-    row = judge_rollout(ObstacleDistance(costmap), footprint, rollout)
+    chosen = samples is not None and samples.chosen >= 0 and samples.chosen_rollout is not None
+    rollout = samples.chosen_rollout if chosen else None
+    row = judge_rollout(ObstacleDistance(costmap), footprint, rollout, judged=chosen)
     if decision.status is DecisionStatus.OK:
         assert not row["predicted_collision"]

@@ -176,20 +176,24 @@ def constant_velocity_rollout(pose: F64, command: F64, horizon_s: float, step_s:
 
 
 def judge_rollout(
-    distance: ObstacleDistance, footprint: Footprint, poses: F64 | None
+    distance: ObstacleDistance, footprint: Footprint, poses: F64 | None, judged: bool = False
 ) -> dict[str, Any]:
     """The row fields of a trajectory ``poses`` (T, 3), or of none: ``clearance_m`` (NaN with
     no trajectory, no outline point on the map, or no lethal cell to be clear of),
     ``predicted_collision`` (the planner's footprint check meets a lethal or unknown cell at
-    some pose) and
+    some pose; never where the planner itself ``judged`` the trajectory legal, a chosen sample,
+    since its own arithmetic decides: recomputed here, a pose on a cell boundary can fall the
+    other way, as dwa's float32 samples do) and
     ``footprint_overlap`` (the geometric outline touches a lethal cell where that check did
     not)."""
     if poses is None or poses.shape[0] == 0:
         return {"clearance_m": math.nan, "predicted_collision": False, "footprint_overlap": False}
     p = np.ascontiguousarray(poses, dtype=np.float64)
     clearance = distance.along(footprint, p)
-    costs = footprint_costs(distance.costmap, footprint.vertices, p)
-    predicted = bool(np.isin(costs, _COLLIDES).any())
+    predicted = False
+    if not judged:
+        costs = footprint_costs(distance.costmap, footprint.vertices, p)
+        predicted = bool(np.isin(costs, _COLLIDES).any())
     return {
         "clearance_m": clearance if math.isfinite(clearance) else math.nan,
         "predicted_collision": predicted,

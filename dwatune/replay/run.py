@@ -257,16 +257,18 @@ def _row(
         )
         row.update(zip(_term_columns(samples.term_names), terms, strict=True))
         rollout = samples.chosen_rollout
+        judged = chosen >= 0 and rollout is not None
     else:
         row.update(samples_tried=0, samples_within_limits=0, samples_collision_free=0)
         row.update(samples_kept=0, best_total=_applicable(decision.cost))
         rollout = None
+        judged = False
     moving = bool(np.any(decision.command != 0.0))
     if rollout is None and decision.status is DecisionStatus.OK and moving:
         rollout = constant_velocity_rollout(
             frame.pose, decision.command, COMMAND_HORIZON_S, 1.0 / profile.controller_frequency
         )
-    row.update(judge_rollout(distance, profile.footprint, rollout))
+    row.update(judge_rollout(distance, profile.footprint, rollout, judged))
     here = distance.along(profile.footprint, frame.pose[None, :])
     row["actual_clearance_m"] = here if math.isfinite(here) else math.nan
     row["actual_collision"] = bool(here == 0.0)
