@@ -139,6 +139,28 @@ def context(layers: list[Layer]) -> Context:
     return ctx
 
 
+def check_namespace(ns: str, layers: list[Layer], planners: Mapping[str, str]) -> None:
+    """Refuse files written for another planner: some file sets another planner's namespace
+    (``planners`` maps namespace to planner name) and no file sets ``ns``, so every ``ns``
+    parameter would silently be its default.
+
+    Raises:
+        ProfileError: Naming the file, both namespaces and the planner the file is for.
+    """
+    files = [layer for layer in layers if not layer.override]
+    if any(ns in layer.doc for layer in files):
+        return
+    for layer in files:
+        other = next((key for key in layer.doc if key != ns and key in planners), None)
+        if other is not None:
+            msg = (
+                f"{layer.label or layer.source} sets {other} (--planner {planners[other]}) but "
+                f"not {ns}, the namespace this planner reads: every {ns} parameter would be "
+                f"its default; give a profile written for this planner"
+            )
+            raise ProfileError(msg)
+
+
 class Walker:
     """Turns layers into assignments for planner ``params_cls`` and the local costmap."""
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
-from dwatune._profile_layout import CF, Assignment, Walker, context, pick
+from dwatune._profile_layout import CF, Assignment, Walker, check_namespace, context, pick
 from dwatune._profile_values import Layer, clamp, fmt_range, mapping, parse_set, read_file
 from dwatune.costmap.params import CostmapParams
 from dwatune.errors import PlannerError, ProfileError
@@ -37,6 +37,8 @@ BUILTIN_PARAMS: dict[str, type[Any]] = {
     "revisited-dwa": RevisitedParams,
 }
 
+#: How the warning of a profile resolved from no file at all begins.
+NO_PROFILE = "no --profile"
 DEFAULT_CONTROLLER_FREQUENCY = 20.0
 _CF_NOTE = (
     "move_base's control rate; h = 1 / it. The planner namespace's value wins over the root's"
@@ -178,7 +180,10 @@ def resolve_profile(
     ``inline`` is a mapping in the same move_base layout as a file (a tick file's ``params``);
     ``sets`` are ``KEY=VALUE`` with a dotted KEY (``DWAPlannerROS.sim_time=2.0``,
     ``local_costmap.inflation_radius=0.3``, ``controller_frequency=10``). Raises ProfileError
-    (one line, naming the file or ``--set`` and the key) for anything malformed.
+    (one line, naming the file or ``--set`` and the key) for anything malformed, and for files
+    that set another built-in planner's namespace and none of them this one's. With neither
+    files nor ``inline`` the profile is the defaults, and its first warning (starting with
+    :data:`NO_PROFILE`) says so.
     """
     if not hasattr(params_cls, "NAMESPACE"):
         msg = f"{params_cls.__name__} has no NAMESPACE (the ROS parameter namespace)"
@@ -187,10 +192,12 @@ def resolve_profile(
     if inline is not None:
         layers.append(Layer(inline_name, mapping(inline, inline_name), label=inline_name))
     layers.extend(parse_set(s) for s in sets)
+    ns = str(params_cls.NAMESPACE)  # type: ignore[attr-defined]
+    others = {str(c.NAMESPACE): name for name, c in BUILTIN_PARAMS.items() if c is not params_cls}
+    check_namespace(ns, layers, others)
     walker = Walker(params_cls, context(layers))
     chosen = pick([a for i, layer in enumerate(layers) for a in walker.walk(layer, i)])
     warnings = walker.warnings
-    ns = str(params_cls.NAMESPACE)  # type: ignore[attr-defined]
     values, entries = _resolve(param_infos(params_cls), "planner", ns, chosen, warnings)
     cvalues, centries = _resolve(
         walker.costmap_fields, "costmap", "local_costmap", chosen, warnings
@@ -202,6 +209,8 @@ def resolve_profile(
     entries = _with_notes(ns, entries, params, costmap)
     if walker.ignored:
         warnings.append(_summary(ns, walker.ignored))
+    if not files and inline is None:
+        warnings.insert(0, _defaults_warning(ns, params, costmap))
     return Profile(params, costmap, fp, cf, (*entries, *centries, cf_entry), tuple(warnings))
 
 
@@ -282,6 +291,24 @@ def _with_notes(
             )
         out.append(e)
     return out
+
+
+def _defaults_warning(ns: str, params: Any, costmap: CostmapParams) -> str:
+    shown = [f"robot_radius {costmap.robot_radius:g}"]
+    for name in ("max_vel_x", "max_vel_lin", "max_vel_y"):
+        if isinstance(getattr(params, name, None), float):
+            shown.append(f"{name} {getattr(params, name):g}")
+    if getattr(params, "holonomic_robot", False) or getattr(params, "max_vel_y", 0.0) > 0.0:
+        shown.append("a holonomic window")
+    return (
+        f"{NO_PROFILE}: {ns} and the local costmap run on their defaults ({', '.join(shown)}),"
+        " not on this robot's parameters; give its file with --profile (profiles/ has examples)"
+    )
+
+
+def on_defaults(profile: Profile[Any]) -> str | None:
+    """The warning that ``profile`` was resolved from no file (defaults only), else None."""
+    return next((w for w in profile.warnings if w.startswith(NO_PROFILE)), None)
 
 
 def _summary(ns: str, ignored: list[tuple[str, str]]) -> str:

@@ -68,9 +68,11 @@ def test_show_json(tmp_path):
     assert data["controller_frequency"] == 20.0
     assert len(data["footprint"]["vertices"]) == 16
     assert data["footprint"]["from"] == "robot_radius"
-    [warning] = data["warnings"]
+    [defaults, warning] = data["warnings"]
+    assert defaults.startswith("no --profile: DWAPlannerROS and the local costmap run on their")
     assert "clamped to 1" in warning
     assert "clamped to 1" in result.stderr
+    assert "no --profile" not in result.stderr  # showing the defaults is what it is asked for
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "profiles").glob("*.yaml")), ids=lambda p: p.stem)
@@ -127,3 +129,48 @@ def test_planners_lists_names_targets_namespaces():
     assert {row["name"] for row in data} >= {"trajectory", "dwa", "eband", "revisited-dwa"}
     targets = {row["name"]: row["target"] for row in data}
     assert targets["trajectory"] == "dwatune.planners.trajectory:TrajectoryPlanner"
+
+
+SHIPPED = sorted((ROOT / "profiles").glob("*.yaml"))
+
+
+def test_every_shipped_robot_has_a_profile_per_planner():
+    from dwatune.profiles import BUILTIN_PARAMS
+
+    names = {p.stem for p in SHIPPED}
+    robots = {name.rsplit("_", 1)[0] for name in names}
+    assert robots == {"ridgeback", "turtlebot3_burger"}
+    for robot in robots:
+        assert {f"{robot}_{planner}" for planner in BUILTIN_PARAMS} <= names, robot
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_shipped_profiles_build_their_planner(path):
+    from dwatune.planners.base import build_planner, load_planner
+    from dwatune.profiles import resolve_profile
+
+    planner = path.stem.rsplit("_", 1)[1]
+    cls = load_planner(planner)
+    profile = resolve_profile(cls.Params, [path])
+    assert profile.warnings == ()
+    assert build_planner(cls, profile.config()) is not None
+    # Every value says where it comes from: a header naming the sources.
+    assert "Where the values come from" in path.read_text().split("\n\n", 1)[0]
+
+
+def test_a_profile_for_another_planner_is_an_error_naming_both(tmp_path):
+    dwa = ROOT / "profiles" / "turtlebot3_burger_dwa.yaml"
+    one_line_error(
+        run("profile", "show", "--planner", "trajectory", "--profile", dwa),
+        "turtlebot3_burger_dwa.yaml sets DWAPlannerROS (--planner dwa)",
+        "but not TrajectoryPlannerROS, the namespace this planner reads",
+    )
+    costmap_only = tmp_path / "costmap.yaml"
+    costmap_only.write_text("robot_radius: 0.2\n")
+    both = tmp_path / "both.yaml"
+    both.write_text("TrajectoryPlannerROS: {max_vel_x: 0.3}\n")
+    # A costmap file with it, or a second file with this planner's block, is fine.
+    for extra in ([costmap_only], [dwa, both]):
+        args = [a for p in extra for a in ("--profile", p)]
+        result = run("profile", "show", "--planner", "trajectory", *args)
+        assert result.exit_code == 0, result.output

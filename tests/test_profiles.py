@@ -9,7 +9,13 @@ from dwatune.costmap.params import CostmapParams
 from dwatune.errors import ProfileError
 from dwatune.params import param_infos
 from dwatune.planners.params import DWAParams, EBandParams, RevisitedParams, TrajectoryParams
-from dwatune.profiles import BUILTIN_PARAMS, params_class, planner_table, resolve_profile
+from dwatune.profiles import (
+    BUILTIN_PARAMS,
+    on_defaults,
+    params_class,
+    planner_table,
+    resolve_profile,
+)
 
 ROOT = Path(__file__).parent.parent
 BARN = Path(__file__).parent / "data" / "barn_params"
@@ -33,7 +39,10 @@ def test_defaults_are_the_effective_ones():
     assert p.params == TrajectoryParams()
     assert p.costmap == CostmapParams()
     assert p.controller_frequency == 20.0
-    assert p.warnings == ()
+    [defaults] = p.warnings  # no file: one warning says so
+    assert defaults == on_defaults(p)
+    assert defaults.startswith("no --profile: TrajectoryPlannerROS and the local costmap run")
+    assert "(robot_radius 0.46, max_vel_x 0.55, a holonomic window)" in defaults
     # .cfg defaults win over the wrapper's C++ ones (navigation issue 212)
     assert (p.params.sim_time, p.params.vx_samples, p.params.dwa) == (1.7, 20, False)
     assert p.params.escape_reset_theta == pytest.approx(math.pi / 2)

@@ -19,6 +19,7 @@ from typing import Any
 import pandas as pd
 
 from dwatune.errors import DwatuneError
+from dwatune.profiles import on_defaults
 from dwatune.replay.mosaic import ObstacleMosaic
 from dwatune.replay.results import build_manifest, read_run, write_run
 from dwatune.replay.run import Replay, ReplayOptions, TickResult, TickSink, prepare_replay
@@ -92,6 +93,7 @@ def collect(
     summary["planner"] = replay.planner_name
     summary["recording"] = replay.recording.name
     summary["stopped"] = stopped
+    summary["profile_note"] = on_defaults(replay.profile)
     options = {
         "from_s": replay.options.start_s,
         "to_s": replay.options.end_s,
