@@ -110,13 +110,21 @@ def write_run(
 
 def read_run(path: Path) -> RunFiles:
     """Read a run folder back. Raises UsageError naming the missing or unreadable file."""
+    if not path.is_dir():
+        what = "is a file" if path.exists() else "does not exist"
+        msg = f"{path} {what}: expected a folder written by `dwatune replay --out`"
+        raise UsageError(msg)
+    missing = [name for name in (TICKS, SUMMARY, MANIFEST) if not (path / name).is_file()]
+    if missing:
+        msg = (
+            f"{path} is not a replay folder (written by `dwatune replay --out`): "
+            f"{', '.join(missing)} missing"
+        )
+        raise UsageError(msg)
     try:
         ticks = pd.read_parquet(path / TICKS)
         summary = json.loads((path / SUMMARY).read_text())
         manifest = json.loads((path / MANIFEST).read_text())
-    except FileNotFoundError as err:
-        msg = f"{path} is not a replay folder: {Path(err.filename).name} is missing"
-        raise UsageError(msg) from err
     except (OSError, ValueError) as err:
         msg = f"cannot read the replay folder {path}: {err}"
         raise UsageError(msg) from err
