@@ -1,17 +1,21 @@
-"""Options shared by every command that reads a recording, and their translation to the library."""
+"""Options shared by every command that reads a recording, and their translation to the library.
+
+The library is imported inside the functions, so that registering the commands stays cheap.
+"""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from dwatune.errors import UsageError
-from dwatune.recording import ReadOptions
-from dwatune.recording.streams import frame_name
-from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
+
+if TYPE_CHECKING:
+    from dwatune.recording import ReadOptions
+    from dwatune.replay.run import ReplayOptions
 
 Recordings = Annotated[
     list[Path],
@@ -81,6 +85,8 @@ def parse_static_tf(values: list[str] | None) -> dict[tuple[str, str], tuple[flo
     Raises:
         UsageError: A value is not in that form.
     """
+    from dwatune.recording.streams import frame_name
+
     out: dict[tuple[str, str], tuple[float, float, float]] = {}
     for value in values or []:
         parts = [p.strip() for p in value.split(",")]
@@ -106,6 +112,8 @@ def read_options(
     tf_tolerance: float,
 ) -> ReadOptions:
     """The library's :class:`ReadOptions` from the parsed command-line values."""
+    from dwatune.recording import ReadOptions
+
     return ReadOptions(
         distro=distro,
         clock=clock,
@@ -113,6 +121,18 @@ def read_options(
         static_tf=parse_static_tf(static_tf),
         tf_tolerance_s=tf_tolerance,
     )
+
+
+def check_span(from_s: float | None, to_s: float | None) -> None:
+    """Reject a ``--to`` that is not after ``--from`` (before the recording is read).
+
+    Raises:
+        UsageError: Naming the reversed order or the empty span.
+    """
+    if from_s is not None and to_s is not None and to_s <= from_s:
+        why = "the order is reversed" if to_s < from_s else "the span is empty"
+        msg = f"--to {to_s} must be after --from {from_s} ({why})"
+        raise UsageError(msg)
 
 
 PLANS = ("recorded", "odom-future")
@@ -130,12 +150,16 @@ def replay_options(
     """The library's :class:`ReplayOptions` from ``--plan``, ``--costmap``, ``--from``, ``--to``.
 
     Raises:
-        UsageError: ``--plan`` or ``--costmap`` is not one of its choices.
+        UsageError: ``--plan`` or ``--costmap`` is not one of its choices; ``--to`` is not
+            after ``--from``.
     """
+    from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
+
     for flag, value, choices in (("--plan", plan, PLANS), ("--costmap", costmap, COSTMAPS)):
         if value not in choices:
             msg = f"{flag} {value!r}: expected one of {', '.join(choices)}"
             raise UsageError(msg)
+    check_span(start_s, end_s)
     plan_choice: PlanChoice = "odom-future" if plan == "odom-future" else "recorded"
     costmap_choice: CostmapChoice = "recorded" if costmap == "recorded" else "scans"
     return ReplayOptions(start_s, end_s, plan_choice, costmap_choice, read)

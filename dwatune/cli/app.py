@@ -1,4 +1,9 @@
-"""The typer application: global options and the registry of commands."""
+"""The typer application: global options and the registry of commands.
+
+The command modules import only typer, rich and the option declarations at the top; each
+command imports the library it needs when it runs, so ``dwatune --help`` and ``dwatune info``
+start without numba, matplotlib or the replay stack.
+"""
 
 from __future__ import annotations
 
@@ -6,11 +11,20 @@ from typing import Annotated
 
 import typer
 
-import dwatune.cli.plot_window as plot_window
-import dwatune.cli.simulate as simulate
 from dwatune import __version__
-from dwatune.cli import info, make_sample, planners, plot_replay, profile, replay, tick, ticks
-from dwatune.cli._common import configure_logging
+from dwatune.cli import (
+    info,
+    make_sample,
+    planners,
+    plot_replay,
+    plot_window,
+    profile,
+    replay,
+    simulate,
+    tick,
+    ticks,
+)
+from dwatune.cli._common import Command, Group, configure_logging
 
 app = typer.Typer(
     name="dwatune",
@@ -18,17 +32,18 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
+    cls=Group,
 )
-app.command("replay")(replay.command)
-app.command("plot-replay")(plot_replay.command)
-app.command("info")(info.command)
-app.command("ticks")(ticks.command)
-app.command("make-sample")(make_sample.command)
-app.command("planners")(planners.command)
+app.command("replay", cls=Command)(replay.command)
+app.command("plot-replay", cls=Command)(plot_replay.command)
+app.command("info", cls=Command)(info.command)
+app.command("ticks", cls=Command)(ticks.command)
+app.command("make-sample", cls=Command)(make_sample.command)
+app.command("planners", cls=Command)(planners.command)
 app.add_typer(profile.app, name="profile")
-app.command("tick")(tick.command)
-app.command("plot-window")(plot_window.command)
-app.command("simulate")(simulate.command)
+app.command("tick", cls=Command)(tick.command)
+app.command("plot-window", cls=Command)(plot_window.command)
+app.command("simulate", cls=Command)(simulate.command)
 
 
 def _version(value: bool) -> None:

@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.table import Table
 from rich.tree import Tree
 
 from dwatune.cli import _options as o
-from dwatune.cli._common import stdout, user_errors
-from dwatune.recording import RecordingInfo, describe
-from dwatune.recording.source import group_recordings
+from dwatune.cli._common import print_table, stdout, user_errors
+
+if TYPE_CHECKING:
+    from dwatune.recording import RecordingInfo
 
 
 def command(
@@ -31,6 +32,9 @@ def command(
     costmap_topic: o.CostmapTopic = None,
 ) -> None:
     """Show format, duration, clock, topics (type, count, rate, decodes), roles and tf frames."""
+    from dwatune.recording import describe
+    from dwatune.recording.source import group_recordings
+
     overrides = o.topic_overrides(
         odom_topic, scan_topic, plan_topic, cmd_topic, goal_topic, map_topic, costmap_topic
     )
@@ -65,7 +69,7 @@ def _print(info: RecordingInfo) -> None:
     table = Table(show_edge=False, pad_edge=False)
     for col in ("topic", "type", "count", "rate Hz", "decodes", "role", "frame", "stamp-recv s"):
         numeric = col in ("count", "rate Hz", "stamp-recv s")
-        table.add_column(col, justify="right" if numeric else "left")
+        table.add_column(col, justify="right" if numeric else "left", no_wrap=True)
     reasons: list[str] = []
     for t in info.topics:
         if not t.decodes:
@@ -80,7 +84,7 @@ def _print(info: RecordingInfo) -> None:
             t.frame_id or "",
             f"{t.stamp_minus_receive_s:.3f}" if t.stamp_minus_receive_s is not None else "",
         )
-    stdout.print(table)
+    print_table(table)
     for i, reason in enumerate(reasons, 1):
         stdout.print(f"  ({i}) {reason}; skipped")
     stdout.print(_tf_tree(info.tf_frames) if info.tf_frames else "  tf frames: none")

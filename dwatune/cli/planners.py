@@ -9,8 +9,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from dwatune.cli._common import stdout, user_errors
-from dwatune.profiles import planner_table
+from dwatune.cli._common import print_table, stdout, user_errors
 
 
 def command(
@@ -18,6 +17,8 @@ def command(
     json_out: Annotated[bool, typer.Option("--json", help="Print a JSON list.")] = False,
 ) -> None:
     """List each registered planner: name, target, parameter namespace and what it is."""
+    from dwatune.profiles import planner_table
+
     with user_errors(ctx):
         rows = planner_table()
     if json_out:
@@ -26,10 +27,10 @@ def command(
     table = Table(show_edge=False, pad_edge=False)
     table.add_column("planner", no_wrap=True)
     table.add_column("namespace", no_wrap=True)
-    table.add_column("what it is", ratio=1)
+    table.add_column("what it is")
     for row in rows:
         table.add_row(*(escape(row[k]) for k in ("name", "namespace", "about")))
-    stdout.print(table)
+    print_table(table)
     stdout.print(
         "--json shows each one's module:Class. A plugin registers in the entry-point group "
         "dwatune.planners, or is named as package.module:Class."

@@ -9,7 +9,6 @@ import typer
 
 from dwatune.cli._common import stdout, user_errors
 from dwatune.errors import UsageError
-from dwatune.replay.results import read_run
 
 FORMATS = (".png", ".svg", ".pdf")
 
@@ -22,7 +21,7 @@ def command(
     ] = None,
 ) -> None:
     """Draw commanded against recorded twists over time and the path with the marked ticks."""
-    from dwatune.plots.replay import save_replay_figure
+    from dwatune.replay.results import read_run
 
     with user_errors(ctx):
         target = out or folder / "replay.png"
@@ -33,6 +32,8 @@ def command(
         if run.ticks.empty:
             msg = f"{folder}: the replay has no ticks to draw"
             raise UsageError(msg)
+        from dwatune.plots.replay import save_replay_figure
+
         try:
             save_replay_figure(run, target)
         except OSError as err:

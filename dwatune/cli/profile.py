@@ -4,19 +4,22 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.markup import escape
 from rich.table import Table
 
-from dwatune.cli._common import stderr, stdout, user_errors
-from dwatune.profiles import Profile, ResolvedParam, params_class, resolve_profile
+from dwatune.cli._common import Command, Group, print_table, stderr, stdout, user_errors
+
+if TYPE_CHECKING:
+    from dwatune.profiles import Profile, ResolvedParam
 
 app = typer.Typer(
     name="profile",
     help="Parameter profiles in move_base layout: see what a set of files resolves to.",
     no_args_is_help=True,
+    cls=Group,
 )
 
 PlannerOpt = Annotated[
@@ -32,7 +35,7 @@ SetOpt = Annotated[
 ]
 
 
-@app.command("show")
+@app.command("show", cls=Command)
 def show(
     ctx: typer.Context,
     planner: PlannerOpt,
@@ -41,10 +44,14 @@ def show(
     json_out: Annotated[bool, typer.Option("--json", help="Print the profile as JSON.")] = False,
 ) -> None:
     """Print every resolved parameter (planner, local costmap, footprint, control rate)."""
+    from dwatune.profiles import on_defaults, params_class, resolve_profile
+
     with user_errors(ctx):
         resolved = resolve_profile(params_class(planner), profile or [], set_ or [])
     for warning in resolved.warnings:
-        stderr.print(f"[yellow]warning:[/yellow] {escape(warning)}")
+        # Showing the defaults is what `profile show` without --profile is for.
+        if warning != on_defaults(resolved):
+            stderr.print(f"[yellow]warning:[/yellow] {escape(warning)}")
     if json_out:
         typer.echo(json.dumps({"planner": planner, **resolved.as_dict()}, indent=2))
     else:
@@ -79,10 +86,11 @@ def _table(title: str, entries: list[ResolvedParam]) -> Table:
     table = Table(title=title, title_justify="left", show_edge=False, pad_edge=False)
     width = max((len(e.name.split(".", 1)[-1]) for e in entries), default=9)
     table.add_column("parameter", min_width=width, no_wrap=True)
-    table.add_column("value", justify="right", max_width=28, overflow="fold")
+    # Values and sources wrap between words (a footprint's vertices), never inside one.
+    table.add_column("value", justify="right")
     table.add_column("unit", no_wrap=True)
-    table.add_column("source", no_wrap=True)
-    table.add_column("note", overflow="fold", ratio=1)
+    table.add_column("source")
+    table.add_column("note")
     for e in entries:
         note = f"[yellow]{escape(e.note)}[/yellow]" if e.note else ""
         name = e.name.split(".", 1)[-1]
@@ -95,9 +103,9 @@ def _print(planner: str, resolved: Profile[Any]) -> None:
     planner_entries = [e for e in resolved.entries if e.name.startswith(ns + ".")]
     costmap_entries = [e for e in resolved.entries if e.name.startswith("local_costmap.")]
     stdout.print(f"[bold]{escape(planner)}[/bold]: parameters of {ns}")
-    stdout.print(_table(ns, planner_entries))
+    print_table(_table(ns, planner_entries))
     stdout.print()
-    stdout.print(_table("local_costmap", costmap_entries))
+    print_table(_table("local_costmap", costmap_entries))
     stdout.print()
     cf = resolved.entry("controller_frequency")
     stdout.print(

@@ -4,19 +4,20 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.markup import escape
 from rich.table import Table
 
 from dwatune.cli import _options as o
-from dwatune.cli._common import stderr, stdout, user_errors
+from dwatune.cli._common import print_table, stderr, stdout, user_errors
 from dwatune.cli.tick import PlannerOpt, ProfileOpt, SetOpt
-from dwatune.errors import RecordingError
-from dwatune.recording.source import group_recordings
-from dwatune.replay import ReplayResult, TickResult, collect, prepare_replay
-from dwatune.replay.mcap_out import McapSink
+
+if TYPE_CHECKING:
+    from dwatune.replay import Replay, ReplayResult
+
+COMPILING = "compiling the planner kernels (first run only)"
 
 
 def command(
@@ -56,6 +57,11 @@ def command(
     tf_tolerance: o.TfTolerance = 0.2,
 ) -> None:
     """Ask the planner what it would command at every tick; write ticks, summary and manifest."""
+    from dwatune._jit import cache_cold
+    from dwatune.errors import RecordingError
+    from dwatune.recording.source import group_recordings
+    from dwatune.replay import prepare_replay
+
     code = 0
     with user_errors(ctx):
         overrides = o.topic_overrides(
@@ -77,6 +83,10 @@ def command(
                 paths, planner, profile or (), set_ or (), options, keep_rollouts=mcap
             )
             folder = out if len(groups) == 1 else out / replay.recording.name
+            for warning in replay.profile.warnings:
+                stderr.print(f"[yellow]warning:[/yellow] {escape(warning)}")
+            if cache_cold():
+                stderr.print(COMPILING)
             result = _run(replay, folder, mcap, quiet)
             result.write(folder, csv)
             if not quiet:
@@ -95,28 +105,42 @@ def command(
         raise typer.Exit(code)
 
 
-def _run(replay: Any, folder: Path, mcap: bool, quiet: bool) -> ReplayResult:
-    sinks = []
+def _run(replay: Replay, folder: Path, mcap: bool, quiet: bool) -> ReplayResult:
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
+    from dwatune.replay import TickResult, collect
+    from dwatune.replay.mcap_out import McapSink
+
+    sinks: list[McapSink] = []
     if mcap:
         folder.mkdir(parents=True, exist_ok=True)
         target = folder / "replay.mcap"
         target.unlink(missing_ok=True)
         rec = replay.recording
         sinks.append(McapSink(target, rec.odom_frame, rec.base_frame))
-    show = not quiet and stdout.is_terminal
+    # The bar goes where log records go, so that they are printed above it, not into it.
+    show = not quiet and stderr.is_terminal
     try:
         if not show:
             return collect(replay, sinks, argv=sys.argv)
         rec = replay.recording
+        opts = replay.options
         span_s = (rec.end_ns - rec.start_ns) / 1e9
-        total = int(span_s * replay.profile.controller_frequency) + 1
+        span_s = min(span_s, opts.end_s or span_s) - min(span_s, opts.start_s or 0.0)
+        total = int(max(span_s, 0.0) * replay.profile.controller_frequency) + 1
         with Progress(
             TextColumn(f"[bold]{rec.name}[/bold] {replay.planner_name}"),
             BarColumn(),
             MofNCompleteColumn(),
             TextColumn("{task.fields[rate]:.0f} ticks/s"),
             TimeElapsedColumn(),
-            console=stdout,
+            console=stderr,
             transient=True,
         ) as bar:
             task = bar.add_task("replay", total=total, rate=0.0)
@@ -162,7 +186,9 @@ def _print_summary(result: ReplayResult, folder: Path) -> None:
             _fmt(a["rmse"]),
             _fmt(a["pearson"]),
         )
-    stdout.print(table)
+    print_table(table)
+    if s.get("profile_note"):
+        stdout.print(f"[yellow]{escape(s['profile_note'])}[/yellow]")
     stdout.print(
         f"planning {_fmt(s['plan_ms']['mean'], 2)} ms mean, {_fmt(s['plan_ms']['p99'], 2)} ms "
         f"p99; costmap {_fmt(s['costmap_ms']['mean'], 2)} ms mean; results in {folder}"

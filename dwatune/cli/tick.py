@@ -7,12 +7,11 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
-from dwatune.cli._common import stdout, user_errors
-from dwatune.decisions import decision_to_dict
+from dwatune.cli._common import print_table, stderr, stdout, user_errors
 from dwatune.errors import UsageError
-from dwatune.tickfile import load_tick_file, run_tick
 
 PlannerOpt = Annotated[
     str, typer.Option("--planner", help="Planner name (see `dwatune planners`) or module:Class.")
@@ -62,11 +61,16 @@ def command(
     ] = None,
 ) -> None:
     """Run one planning cycle on inputs given directly and print the decision."""
+    from dwatune.decisions import decision_to_dict
+    from dwatune.tickfile import load_tick_file, run_tick
+
     with user_errors(ctx):
         tick = load_tick_file(tick_file)
-        decision, new_state, _ = run_tick(
+        decision, new_state, resolved = run_tick(
             tick, planner, profile or (), set_ or (), _read_state(state), keep_rollouts=rollouts
         )
+        for warning in resolved.warnings:
+            stderr.print(f"[yellow]warning:[/yellow] {escape(warning)}")
         if state is not None:
             try:
                 state.write_text(json.dumps(new_state, indent=2) + "\n")
@@ -99,7 +103,7 @@ def _print(data: dict[str, Any]) -> None:
                 name,
                 *("-" if t[k] is None else f"{t[k]:.4f}" for k in ("value", "scale", "scaled")),
             )
-        stdout.print(table)
+        print_table(table)
     if "samples" in data:
         s = data["samples"]
         table = Table("#", "vx", "vy", "omega", "group", "status", "total", show_edge=False)
@@ -115,6 +119,6 @@ def _print(data: dict[str, Any]) -> None:
                 s["status"][i],
                 total,
             )
-        stdout.print(table)
+        print_table(table)
     if "extras" in data and "bubbles" in data["extras"]:
         stdout.print(f"band: {len(data['extras']['bubbles'])} bubbles")

@@ -4,19 +4,19 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
-import pandas as pd
 import typer
 from rich.table import Table
 
 from dwatune.cli import _options as o
-from dwatune.cli._common import stdout, user_errors
+from dwatune.cli._common import print_table, stdout, user_errors
 from dwatune.errors import UsageError
-from dwatune.recording import open_recording
-from dwatune.recording.load import PlanSource
-from dwatune.recording.source import group_recordings
-from dwatune.recording.table import ticks_table
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from dwatune.recording.load import PlanSource
 
 
 def command(
@@ -48,6 +48,10 @@ def command(
     tf_tolerance: o.TfTolerance = 0.2,
 ) -> None:
     """Resample a recording at the controller frequency and show what each tick holds."""
+    from dwatune.recording import open_recording
+    from dwatune.recording.source import group_recordings
+    from dwatune.recording.table import ticks_table
+
     with user_errors(ctx):
         _check_values(plan, clock, out, from_s, to_s)
         groups = group_recordings(recording)
@@ -95,9 +99,7 @@ def _check_values(
         if value is not None and not (math.isfinite(value) and 0 <= value <= 1e9):
             msg = f"{name} {value}: expected seconds after the recording's start (0 to 1e9)"
             raise UsageError(msg)
-    if from_s is not None and to_s is not None and to_s <= from_s:
-        msg = f"--to {to_s} must be after --from {from_s}"
-        raise UsageError(msg)
+    o.check_span(from_s, to_s)
 
 
 def _write(table: pd.DataFrame, out: Path) -> None:
@@ -134,6 +136,6 @@ def _print(name: str, table: pd.DataFrame, rows: int, out: Path | None) -> None:
     ]
     for row in zip(*cells, strict=True):
         view.add_row(*row)
-    stdout.print(view)
+    print_table(view)
     if out is not None:
         stdout.print(f"wrote {out}")
