@@ -184,3 +184,13 @@ def test_start_up_imports_no_heavy_library(command):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           env=_env(), check=True)  # fmt: skip
     assert proc.stdout.splitlines()[-1] == "[]", proc.stdout
+
+
+def test_several_recordings_say_the_profile_warning_once(tmp_path):
+    bag = ROOT / "recordings" / "door_ridgeback.bag"
+    result = run("replay", DOOR, bag, "--planner", "dwa", *SHORT, "--quiet", "--out", tmp_path)
+    assert result.exit_code == 0, result.output
+    assert result.stderr.count("no --profile") == 1
+    for name in ("door_ridgeback.mcap", "door_ridgeback.bag"):
+        summary = json.loads((tmp_path / name / "summary.json").read_text())
+        assert summary["profile_note"].startswith("no --profile")

@@ -83,7 +83,8 @@ def command(
                 paths, planner, profile or (), set_ or (), options, keep_rollouts=mcap
             )
             folder = out if len(groups) == 1 else out / replay.recording.name
-            for warning in replay.profile.warnings:
+            # The profile is the same for every recording: its warnings are said once.
+            for warning in replay.profile.warnings if paths is groups[0] else ():
                 stderr.print(f"[yellow]warning:[/yellow] {escape(warning)}")
             if cache_cold():
                 stderr.print(COMPILING)
