@@ -1,19 +1,25 @@
-"""Options shared by every command that reads a recording, and their translation to the library."""
+"""Options shared by every command that reads a recording, and their translation to the library.
+
+The library is imported inside the functions, so that registering the commands stays cheap.
+"""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from dwatune.errors import UsageError
-from dwatune.recording import ReadOptions
-from dwatune.recording.streams import frame_name
-from dwatune.recording.ticks import VelocitySource
-from dwatune.replay.run import CMD_HOLD_S as CMD_HOLD_S
-from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
+
+if TYPE_CHECKING:
+    from dwatune.recording import ReadOptions
+    from dwatune.recording.ticks import VelocitySource
+    from dwatune.replay.run import ReplayOptions
+
+CMD_HOLD_S = 0.5
+"""--cmd-hold's default: diff_drive_controller's cmd_vel_timeout (ReplayOptions.cmd_hold_s's)."""
 
 Recordings = Annotated[
     list[Path],
@@ -83,6 +89,8 @@ def parse_static_tf(values: list[str] | None) -> dict[tuple[str, str], tuple[flo
     Raises:
         UsageError: A value is not in that form.
     """
+    from dwatune.recording.streams import frame_name
+
     out: dict[tuple[str, str], tuple[float, float, float]] = {}
     for value in values or []:
         parts = [p.strip() for p in value.split(",")]
@@ -108,6 +116,8 @@ def read_options(
     tf_tolerance: float,
 ) -> ReadOptions:
     """The library's :class:`ReadOptions` from the parsed command-line values."""
+    from dwatune.recording import ReadOptions
+
     return ReadOptions(
         distro=distro,
         clock=clock,
@@ -115,6 +125,18 @@ def read_options(
         static_tf=parse_static_tf(static_tf),
         tf_tolerance_s=tf_tolerance,
     )
+
+
+def check_span(from_s: float | None, to_s: float | None) -> None:
+    """Reject a ``--to`` that is not after ``--from`` (before the recording is read).
+
+    Raises:
+        UsageError: Naming the reversed order or the empty span.
+    """
+    if from_s is not None and to_s is not None and to_s <= from_s:
+        why = "the order is reversed" if to_s < from_s else "the span is empty"
+        msg = f"--to {to_s} must be after --from {from_s} ({why})"
+        raise UsageError(msg)
 
 
 PLANS = ("recorded", "odom-future")
@@ -160,8 +182,11 @@ def replay_options(
     ``--future-horizon``, ``--cmd-hold`` and ``--velocity-from``.
 
     Raises:
-        UsageError: A choice is not one of its choices, or a number is out of range.
+        UsageError: A choice is not one of its choices, a number is out of range, or ``--to``
+            is not after ``--from``.
     """
+    from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
+
     if future_horizon_m is not None and not (
         math.isfinite(future_horizon_m) and future_horizon_m > 0.0
     ):
@@ -178,6 +203,7 @@ def replay_options(
         if value not in choices:
             msg = f"{flag} {value!r}: expected one of {', '.join(choices)}"
             raise UsageError(msg)
+    check_span(start_s, end_s)
     plan_choice: PlanChoice = "odom-future" if plan == "odom-future" else "recorded"
     costmap_choice: CostmapChoice = "recorded" if costmap == "recorded" else "scans"
     velocity: VelocitySource = "poses" if velocity_from == "poses" else "odometry"
