@@ -243,10 +243,16 @@ ROUND = Footprint.build(robot_radius=0.22)
 FOOT22 = ROUND.vertices
 
 
+@pytest.mark.parametrize("keep", [True, False], ids=["complete", "pruned"])
 @pytest.mark.kernels
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.booleans(), st.booleans(), st.booleans())
-def test_search_matches_reference(seed: int, heading: bool, attractor: bool, esc: bool) -> None:
+def test_search_matches_reference(
+    keep: bool, seed: int, heading: bool, attractor: bool, esc: bool
+) -> None:
+    """Complete: every total is the reference's. Pruned (no keep_rollouts): the same statuses
+    and choice; a legal sample may be left uncosted (NaN), only if the reference costs it at
+    least the chosen one's cost."""
     rng = np.random.default_rng(seed)
     data = rng.choice(np.array([0, 0, 0, 40, 200, 253, 254, 255], dtype=np.uint8), size=(24, 24))
     data[8:16, 8:16] = rng.choice(np.array([0, 0, 30, 253], dtype=np.uint8), size=(8, 8))
@@ -257,7 +263,7 @@ def test_search_matches_reference(seed: int, heading: bool, attractor: bool, esc
         heading_scoring=heading, simple_attractor=attractor, heading_scoring_timestep=0.1,
         meter_scoring=bool(rng.integers(2)),
     )  # fmt: skip
-    pl = RevisitedDWAPlanner(PlannerConfig(p, ROUND), keep_rollouts=True)
+    pl = RevisitedDWAPlanner(PlannerConfig(p, ROUND), keep_rollouts=keep)
     if esc:
         pl.set_state({**pl.get_state(), "escaping": True, "escape_x": 1.2, "escape_y": 1.2})
     plan = np.column_stack([rng.uniform(0.0, 2.4, 4), rng.uniform(0.0, 2.4, 4), np.zeros(4)])
@@ -293,7 +299,13 @@ def test_search_matches_reference(seed: int, heading: bool, attractor: bool, esc
         samples, moving, c,
     )  # fmt: skip
     assert s.status.tolist() == statuses
-    np.testing.assert_array_equal(s.total, np.array(totals))
+    want = np.array(totals)
+    uncosted = np.isnan(s.total) & (s.status == SampleStatus.KEPT)
+    assert keep is False or not uncosted.any()
+    if uncosted.any():
+        assert np.all(want[uncosted] >= want[best])
+        assert np.all(np.isnan(s.terms[uncosted, 2]))
+    np.testing.assert_array_equal(s.total[~uncosted], want[~uncosted])
     assert s.chosen == best
     if best >= 0:
         assert s.chosen_rollout is not None

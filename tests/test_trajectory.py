@@ -82,14 +82,22 @@ def test_candidate_order_on_a_free_map() -> None:
 
 
 def test_ties_keep_the_earlier_forward_sample() -> None:
-    planner = _planner(max_vel_x=0.0, min_vel_theta=0.0, max_vel_theta=0.0, holonomic_robot=False)
-    d = planner.plan(_input(_costmap(), _line(0.5, 0.0, 1.4, 0.0)))
+    over = dict(max_vel_x=0.0, min_vel_theta=0.0, max_vel_theta=0.0, holonomic_robot=False)
+    inp = _input(_costmap(), _line(0.5, 0.0, 1.4, 0.0))
+    d = _planner(keep=True, **over).plan(inp)
     s = d.samples
     assert s is not None
     # Every forward sample is the stand-still (0, 0, 0), all with the same cost.
     forward = np.flatnonzero(s.group == 0)
     assert np.all(s.total[forward] == s.total[0])
     assert s.chosen == 0
+    # Without keep_rollouts the later ties are not costed: they cannot beat the first.
+    pruned = _planner(**over).plan(inp).samples
+    assert pruned is not None
+    assert pruned.chosen == 0
+    assert pruned.total[0] == s.total[0]
+    assert np.all(np.isnan(pruned.total[forward[1:]]))
+    assert np.array_equal(pruned.status, s.status)
 
 
 def test_in_place_rules() -> None:
@@ -372,12 +380,16 @@ _flags = st.fixed_dictionaries(
 )  # fmt: skip
 
 
+@pytest.mark.parametrize("keep", [True, False], ids=["complete", "pruned"])
 @pytest.mark.kernels
 @settings(max_examples=100, deadline=None)
 @given(scene=_scene(), over=_params, flags=_flags)
-def test_search_matches_reference(scene: tuple, over: dict, flags: dict) -> None:
+def test_search_matches_reference(scene: tuple, over: dict, flags: dict, keep: bool) -> None:
+    """Complete: every total is the reference's. Pruned (no keep_rollouts): the same statuses
+    and decision; a legal forward or holonomic sample may be left uncosted (NaN), and only if
+    the reference costs it at least the chosen one's cost."""
     cm, plan, pose, vel = scene
-    planner = _planner(**over)
+    planner = _planner(keep=keep, **over)
     planner.set_state(flags)
     d = planner.plan(_input(cm, plan, pose, vel))
     local = transform_plan(plan, np.array(pose), cm)
@@ -401,8 +413,13 @@ def test_search_matches_reference(scene: tuple, over: dict, flags: dict) -> None
         assert legal == (r.cost >= 0)
         if r.cost == -2.0:
             assert s.status[i] == SampleStatus.NO_PATH
-        if legal:
+        if legal and not (np.isnan(s.total[i]) and not keep):
             assert s.total[i] == pytest.approx(r.cost, rel=1e-12, abs=1e-12)
+        elif legal:
+            assert r.group in ("forward", "holonomic")
+            assert np.isnan(s.terms[i, 2])
+            assert best >= 0
+            assert r.cost >= cost
     commanded = cost >= 0
     assert s.chosen == (best if commanded else -1)
     if commanded:

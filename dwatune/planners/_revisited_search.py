@@ -48,8 +48,12 @@ def _revisited_search_kernel(
     terms: F64,
     npts: NDArray[np.int64],
     best_traj: F64,
+    prune: bool,
 ) -> tuple[int, float]:
     """Roll out every sample; return (best index or -1, its cost).
+
+    With ``prune``, each rollout gets the best cost so far as its bound (see
+    ``_tp_rollout_kernel``): a legal sample that cannot win is KEPT with NaN cost and occ_cost.
 
     Sample i's rollout is written to ``buf`` from row ``offsets[i]`` (all offsets 0 keep only
     the best, copied to ``best_traj``); ``terms`` rows get the raw cost terms of legal samples.
@@ -65,9 +69,10 @@ def _revisited_search_kernel(
             npts[i] = 0
             continue
         traj = buf[offsets[i] :]
+        bound = best_cost if prune and best >= 0 else math.inf
         cost, st, n = _tp_rollout_kernel(
             data, res, ox, oy, fx, fy, block_max, path_grid, goal_grid, plan_xy, start, vel,
-            samples[i], cfg, flags, traj, row,
+            samples[i], cfg, flags, traj, row, bound,
         )  # fmt: skip
         npts[i] = n
         status[i] = st
@@ -124,7 +129,8 @@ def search(
     ``cfg`` and ``flags`` are TrajectoryPlanner's rollout configuration (see
     ``_tp_rollout_kernel``); ``moving`` False marks the dead-band samples, never rolled out.
     ``threads`` > 1 splits the samples into chunks searched in parallel threads; the result does
-    not depend on it.
+    not depend on it. Without ``keep_rollouts`` a legal sample that cannot beat the best so far
+    is not costed (status KEPT, total and occ_cost NaN); with it every total is computed.
     """
     shape = costmap.data.shape
     if path_grid.shape != shape or goal_grid.shape != shape:
@@ -171,7 +177,7 @@ def search(
         traj = np.empty((longest, 3))
         b, c = _revisited_search_kernel(
             *fixed, smp[lo:hi], mov[lo:hi], offsets[lo:hi], own,
-            status[lo:hi], total[lo:hi], terms[lo:hi], npts[lo:hi], traj,
+            status[lo:hi], total[lo:hi], terms[lo:hi], npts[lo:hi], traj, not keep_rollouts,
         )  # fmt: skip
         return (lo + b if b >= 0 else -1), c, traj
 

@@ -139,6 +139,17 @@ def _ramp_kernel(vg: float, vi: float, a_max: float, dt: float) -> float:
 
 
 @kernel
+def _tp_cost_kernel(
+    heading_scoring: bool, c_o: float, b_p: float, b_g: float, occ: float, path_dist: float,
+    goal_dist: float, heading_diff: float,
+) -> float:  # fmt: skip
+    """generateTrajectory's cost expression (non-decreasing in ``occ`` for ``c_o >= 0``)."""
+    if heading_scoring:
+        return c_o * occ + b_p * path_dist + 0.3 * heading_diff + goal_dist * b_g
+    return b_p * path_dist + goal_dist * b_g + c_o * occ
+
+
+@kernel
 def _tp_rollout_kernel(
     data: NDArray[np.uint8],
     res: float,
@@ -157,6 +168,7 @@ def _tp_rollout_kernel(
     flags: NDArray[np.bool_],
     traj: F64,
     terms: F64,
+    bound: float,
 ) -> tuple[float, int, int]:
     """generateTrajectory. Returns (cost, status, points stored in ``traj``); ``terms`` gets
     (path_dist, goal_dist, occ_cost, heading_diff) when the rollout is legal.
@@ -167,6 +179,13 @@ def _tp_rollout_kernel(
     ``flags`` = (heading_scoring, simple_attractor); ``block_max`` is ``_block_max_kernel(data,
     shift)`` for some shift, which is read back from the shapes (a global would be frozen into
     numba's on-disk cache of every caller).
+
+    ``bound``: the cost the caller needs beaten (``inf``: every cost is needed). Once the cost
+    is known to be at least ``bound`` (the terms known so far put into the cost expression,
+    which never decreases as the footprint cost grows), only legality is checked from there on
+    (no footprint cost below a lethal cell is looked for): a legal rollout then returns cost
+    NaN, status KEPT, and NaN as its occ_cost term. Statuses and stored points do not depend
+    on ``bound``.
     """
     size_y, size_x = data.shape
     block_shift = _block_shift_kernel(size_x, size_y, block_max)
@@ -180,53 +199,30 @@ def _tp_rollout_kernel(
     vx_s, vy_s, w_s = sample[0], sample[1], sample[2]
     n = _tp_steps_kernel(vx_s, vy_s, w_s, sim_time, cfg[4], cfg[5], heading_scoring)
     dt = sim_time / n
+    # First the poses alone (they do not depend on the costmap), with each one's time and trig.
+    trig = np.empty((n, 2))
+    # with heading_scoring, the poses whose time falls in [hst, hst + dt) update the distances
+    update = np.empty(n, dtype=np.bool_)
     t = 0.0
     x, y, th = start[0], start[1], start[2]
     vx, vy, w = vel[0], vel[1], vel[2]
-    path_dist = 0.0
-    goal_dist = 0.0
-    occ = 0.0
-    heading_diff = 0.0
     cos_th = math.cos(th)
     sin_th = math.sin(th)
     trig_th = th
+    scored = -1  # the pose whose path and goal distances the cost takes (-1: none)
     for k in range(n):
-        cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
-        if cx < 0:
-            return -1.0, OFF_MAP, k
         if th != trig_th:
             cos_th = math.cos(th)
             sin_th = math.sin(th)
             trig_th = th
-        centre = float(data[cy, cx])
-        f = _footprint_cost_above_kernel(
-            data, block_max, block_shift, res, ox, oy, fx, fy, x, y, th, cos_th, sin_th,
-            max(occ, centre),
-        )  # fmt: skip
-        if f < 0.0:
-            return -1.0, (OFF_MAP if f == -3.0 else COLLISION), k
-        occ = max(max(occ, f), centre)
-        if simple_attractor:
-            gdx = x - cfg[11]
-            gdy = y - cfg[12]
-            goal_dist = gdx * gdx + gdy * gdy
-        else:
-            update = True
-            if heading_scoring:
-                if t >= hst and t < hst + dt:
-                    heading_diff = _tp_heading_diff_kernel(
-                        data, res, ox, oy, plan_xy, cx, cy, x, y, th
-                    )
-                else:
-                    update = False
-            if update:
-                path_dist = path_grid[cy, cx]
-                goal_dist = goal_grid[cy, cx]
-                if impossible <= goal_dist or impossible <= path_dist:
-                    return -2.0, NO_PATH, k
         traj[k, 0] = x
         traj[k, 1] = y
         traj[k, 2] = th
+        trig[k, 0] = cos_th
+        trig[k, 1] = sin_th
+        update[k] = not heading_scoring or (t >= hst and t < hst + dt)
+        if update[k]:
+            scored = k
         vx = _ramp_kernel(vx_s, vx, acc_x, dt)
         vy = _ramp_kernel(vy_s, vy, acc_y, dt)
         w = _ramp_kernel(w_s, w, acc_th, dt)
@@ -241,15 +237,75 @@ def _tp_rollout_kernel(
         x = nx
         y = ny
         t += dt
+    if simple_attractor:
+        scored = n - 1
+    # The distances the cost will take, if the rollout stays legal: a lower bound with occ 0.
+    path_end = 0.0
+    goal_end = 0.0
+    if scored >= 0:
+        cx, cy = _world_to_cell_kernel(
+            traj[scored, 0], traj[scored, 1], ox, oy, res, size_x, size_y
+        )
+        if simple_attractor:
+            gdx = traj[scored, 0] - cfg[11]
+            gdy = traj[scored, 1] - cfg[12]
+            goal_end = gdx * gdx + gdy * gdy
+        elif cx >= 0:
+            path_end = path_grid[cy, cx]
+            goal_end = goal_grid[cy, cx]
+    prune = c_o >= 0.0 and bound < math.inf
+    exact = not (
+        prune and _tp_cost_kernel(heading_scoring, c_o, b_p, b_g, 0.0, path_end, goal_end, 0.0)
+        >= bound
+    )  # fmt: skip
+    path_dist = 0.0
+    goal_dist = 0.0
+    occ = 0.0
+    heading_diff = 0.0
+    for k in range(n):
+        x, y, th = traj[k, 0], traj[k, 1], traj[k, 2]
+        cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
+        if cx < 0:
+            return -1.0, OFF_MAP, k
+        centre = float(data[cy, cx])
+        # Legality alone: nothing below the lethal cost is looked for.
+        floor = max(occ, centre) if exact else 253.0
+        f = _footprint_cost_above_kernel(
+            data, block_max, block_shift, res, ox, oy, fx, fy, x, y, th, trig[k, 0], trig[k, 1],
+            floor,
+        )  # fmt: skip
+        if f < 0.0:
+            return -1.0, (OFF_MAP if f == -3.0 else COLLISION), k
+        if exact:
+            occ = max(max(occ, f), centre)
+        if simple_attractor:
+            gdx = x - cfg[11]
+            gdy = y - cfg[12]
+            goal_dist = gdx * gdx + gdy * gdy
+        elif update[k]:
+            if heading_scoring:
+                heading_diff = _tp_heading_diff_kernel(data, res, ox, oy, plan_xy, cx, cy, x, y, th)
+            path_dist = path_grid[cy, cx]
+            goal_dist = goal_grid[cy, cx]
+            if impossible <= goal_dist or impossible <= path_dist:
+                return -2.0, NO_PATH, k
+        if exact and prune:
+            low = _tp_cost_kernel(
+                heading_scoring, c_o, b_p, b_g, occ, path_end, goal_end, heading_diff
+            )
+            exact = low < bound
     terms[0] = path_dist
     terms[1] = goal_dist
-    terms[2] = occ
     terms[3] = heading_diff
-    if heading_scoring:
-        cost = c_o * occ + b_p * path_dist + 0.3 * heading_diff + goal_dist * b_g
-    else:
-        cost = b_p * path_dist + goal_dist * b_g + c_o * occ
-    return cost, KEPT, n
+    if not exact:
+        terms[2] = math.nan
+        return math.nan, KEPT, n
+    terms[2] = occ
+    return (
+        _tp_cost_kernel(heading_scoring, c_o, b_p, b_g, occ, path_dist, goal_dist, heading_diff),
+        KEPT,
+        n,
+    )
 
 
 @kernel

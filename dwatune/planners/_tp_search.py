@@ -86,8 +86,13 @@ def _tp_search_kernel(
     terms: F64,
     npts: NDArray[np.int64],
     best_traj: F64,
+    prune: bool,
 ) -> tuple[int, int, int, float]:
     """Run the search; fill the per-candidate outputs of every candidate tried.
+
+    With ``prune``, a forward or holonomic candidate (accepted only below the best cost) is
+    rolled out with the best cost as its bound (see ``_tp_rollout_kernel``): once it cannot
+    win, its footprint cost is no longer computed, and a legal one is KEPT with NaN cost.
 
     ``stuck`` = (stuck_left, stuck_right, stuck_left_strafe, stuck_right_strafe). ``buf`` holds
     candidate i's rollout from row ``offsets[i]`` (all offsets 0 to keep only the best, which is
@@ -108,9 +113,12 @@ def _tp_search_kernel(
         if best_cost >= 0.0 and g == GROUP_ESCAPE and prev == GROUP_LATERAL:
             return i, best, RETURNED_LATERAL, best_cost
         traj = buf[offsets[i] :]
+        bound = math.inf
+        if prune and g <= GROUP_HOLONOMIC and best_cost >= 0.0:
+            bound = best_cost
         cost, st, n = _tp_rollout_kernel(
             data, res, ox, oy, fx, fy, block_max, path_grid, goal_grid, plan_xy, start, vel,
-            samples[i], cfg, flags, traj, row,
+            samples[i], cfg, flags, traj, row, bound,
         )  # fmt: skip
         npts[i] = n
         if st != KEPT:

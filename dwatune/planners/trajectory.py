@@ -66,7 +66,13 @@ class _Search:
 
 
 class TrajectoryPlanner:
-    """base_local_planner's TrajectoryPlanner behind TrajectoryPlannerROS."""
+    """base_local_planner's TrajectoryPlanner behind TrajectoryPlannerROS.
+
+    Every candidate's rollout stops at its first illegal pose, as the original's does. Without
+    ``keep_rollouts``, a forward or holonomic candidate whose cost can no longer beat the best
+    so far is only checked for legality: its status is exact, its total and occ_cost NaN (the
+    decision is the same; ``keep_rollouts=True`` computes every total, as plots need).
+    """
 
     name: ClassVar[str] = "trajectory"
     Params: ClassVar[type[TrajectoryParams]] = TrajectoryParams
@@ -175,7 +181,7 @@ class TrajectoryPlanner:
             search.data, inp.costmap.resolution, inp.costmap.origin_x, inp.costmap.origin_y,
             self._fx, self._fy, search.block_max, search.path_grid, search.goal_grid,
             np.ascontiguousarray(plan[:, :2]), np.array([x, y, yaw]), vel, np.array(cmd),
-            self._cfg(inp.costmap, plan), self._flags, np.empty((n, 3)), np.empty(4),
+            self._cfg(inp.costmap, plan), self._flags, np.empty((n, 3)), np.empty(4), math.inf,
         )  # fmt: skip
         return float(cost)
 
@@ -277,7 +283,7 @@ class TrajectoryPlanner:
             self._fx, self._fy, block_max, path_grid, goal_grid, np.ascontiguousarray(plan[:, :2]),
             np.array([x, y, th]), np.array([vx, vy, w]), cfg, self._flags, samples, raw_w, group,
             win.dw, p.heading_lookahead, stuck, offsets, buf, status, total, terms, npts,
-            best_traj,
+            best_traj, not self._keep,
         )  # fmt: skip
 
         best_sample = samples[best] if best >= 0 else None
