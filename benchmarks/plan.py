@@ -1,9 +1,12 @@
 """Per-tick planning time of the built-in sampling planners against their plain-Python references.
 
-One scene (issue 3): the Ridgeback footprint (0.96 m x 0.793 m, padding 0.01), a 200 x 200
+The scene of issue 3: the Ridgeback footprint (0.96 m x 0.793 m, padding 0.01), a 200 x 200
 costmap at 0.05 m (origin (-5, -5), robot at (0, 0, 0)) with a wall 2 m ahead (lethal cells
 x in [2.0, 2.1), y in [-1, 1]) inflated to 0.55 m (scaling 10), a plan straight ahead through
 the wall ((0, 0) to (4.9, 0) every 0.05 m), 20 Hz; the robot at rest and moving at 0.3 m/s.
+Two more (issue 12, issue 11 item 10): the wall 0.8 m ahead, where rollouts reach it and most
+samples collide part-way; and the robot boxed in by four such walls 0.8 m away with
+revisited-dwa escaping (halved limits, doubled sample counts, backing up searched).
 
 For each configuration and velocity: the median and min of ``--repeat`` ticks, each on a fresh
 planner built outside the timed region (after one warm-up tick that compiles or loads numba), so
@@ -83,15 +86,20 @@ class Scene:
         return prune_plan(local, self.pose) if prune else local
 
 
-def build_scene() -> Scene:
-    """The wall 2 m ahead, the plan through it, the robot at the origin."""
+def build_scene(wall_x: float = 2.0, boxed: bool = False) -> Scene:
+    """The wall ``wall_x`` m ahead (``boxed``: walls on every side, as far), the plan through
+    it, the robot at the origin."""
     footprint = Footprint.build(RIDGEBACK, padding=0.01)
     res, origin, n = 0.05, -5.0, 200
     centres = origin + (np.arange(n) + 0.5) * res
-    in_x = (centres >= 2.0) & (centres < 2.1)
+    in_x = (centres >= wall_x) & (centres < wall_x + 0.1)
     in_y = (centres >= -1.0) & (centres <= 1.0)
     data = np.zeros((n, n), dtype=np.uint8)
     data[np.ix_(in_y, in_x)] = 254
+    if boxed:
+        data[np.ix_(in_x, in_y)] = 254  # the same wall on the left
+        data[np.ix_(in_y, in_x[::-1])] = 254  # behind (the grid is symmetric about 0)
+        data[np.ix_(in_x[::-1], in_y)] = 254  # on the right
     data = inflate(data, res, footprint.inscribed_radius, 0.55, 10.0)
     xs = np.linspace(0.0, 4.9, 99)
     plan = np.column_stack([xs, np.zeros_like(xs), np.zeros_like(xs)])
@@ -140,7 +148,9 @@ def ref_dwa_planner(scene: Scene, p: DWAParams, vel: tuple[float, float, float])
     return RefDecision(res.best, (float(c[0]), float(c[1]), quaternion_yaw(float(c[2]))), res.cost)
 
 
-def ref_revisited(scene: Scene, p: RevisitedParams, vel: tuple[float, float, float]) -> RefDecision:
+def ref_revisited(
+    scene: Scene, p: RevisitedParams, vel: tuple[float, float, float], escaping: bool = False
+) -> RefDecision:
     """Reference grids (path BFS, along-plan Dijkstra), the 3-D sample loop, and the search."""
     cm = scene.costmap
     data, res, ox, oy = cm.data, cm.resolution, cm.origin_x, cm.origin_y
@@ -155,7 +165,7 @@ def ref_revisited(scene: Scene, p: RevisitedParams, vel: tuple[float, float, flo
     path_grid = ref_grids.bfs(data, ref_grids.seeds(data, res, ox, oy, dense), within)
     goal_grid = ref_grids.dijkstra(data, *ref_rev.along_plan_seeds(data, res, ox, oy, dense))
     goal_distance = math.hypot(float(local[-1, 0]) - x, float(local[-1, 1]) - y)
-    lim = tick_limits(p, np.array(odom), goal_distance, False, H)
+    lim = tick_limits(p, np.array(odom), goal_distance, escaping, H)
     loop = ref_rev.sample_loop(lim, p.max_vel_x, p.max_vel_y, p.max_vel_theta)
     scale = res if p.meter_scoring else 1.0
     c = dict(sim_time=p.sim_time, sim_granularity=p.sim_granularity,
@@ -182,14 +192,18 @@ def ref_revisited(scene: Scene, p: RevisitedParams, vel: tuple[float, float, flo
 
 @dataclass(frozen=True, slots=True)
 class Case:
-    """One planner configuration with its reference and the published C++ time (ms) if any."""
+    """One planner configuration with its reference and the published C++ time (ms) if any,
+    on one scene (``escaping``: the planner starts in its escape state, as after a tick with
+    no legal sample)."""
 
     label: str
     samples: str
     planner: type[Any]
     params: Any
-    reference: Callable[[Scene, Any, tuple[float, float, float]], RefDecision]
+    reference: Callable[..., RefDecision]
     cpp_ms: float | None
+    scene: str = "wall 2 m"
+    escaping: bool = False
 
 
 DWA_WIDE = replace(DWAParams(), vx_samples=20, max_vel_y=0.5, min_vel_y=-0.5)
@@ -199,7 +213,23 @@ CASES = [
     Case("dwa", "3 x 10 x 20", DWAPlanner, DWAParams(), ref_dwa_planner, 4.4),
     Case("dwa", "20 x 10 x 20 vy 0.5", DWAPlanner, DWA_WIDE, ref_dwa_planner, 21.0),
     Case("revisited-dwa", "20 x 10 x 20", RevisitedDWAPlanner, REVISITED, ref_revisited, None),
-]
+    # rollouts reach the obstacle: most samples collide part-way, the best is found late
+    Case("trajectory", "20 x 20", TrajectoryPlanner, TrajectoryParams(), ref_trajectory, None,
+         "wall 0.8 m"),
+    Case("dwa", "3 x 10 x 20", DWAPlanner, DWAParams(), ref_dwa_planner, None, "wall 0.8 m"),
+    Case("revisited-dwa", "20 x 10 x 20", RevisitedDWAPlanner, REVISITED, ref_revisited, None,
+         "wall 0.8 m"),
+    # boxed in, escaping: halved limits, doubled counts (40 x 20 x 40), backing up searched
+    # (10 x 5 x 10 doubled: the plain reference of 32,000 escape samples takes minutes a tick)
+    Case("revisited-dwa", "10 x 5 x 10, escape 20 x 10 x 20", RevisitedDWAPlanner,
+         replace(REVISITED, vx_samples=10, vy_samples=5, vtheta_samples=10), ref_revisited, None,
+         "boxed 0.8 m", escaping=True),
+]  # fmt: skip
+SCENES = {
+    "wall 2 m": lambda: build_scene(),
+    "wall 0.8 m": lambda: build_scene(0.8),
+    "boxed 0.8 m": lambda: build_scene(0.8, boxed=True),
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -218,7 +248,12 @@ class Measured:
 
 def fresh(case: Case, scene: Scene, keep: bool = False) -> Any:
     """A new planner of ``case`` for ``scene``."""
-    return case.planner(PlannerConfig(case.params, scene.footprint, FREQUENCY), keep_rollouts=keep)
+    planner = case.planner(
+        PlannerConfig(case.params, scene.footprint, FREQUENCY), keep_rollouts=keep
+    )
+    if case.escaping:
+        planner.set_state({**planner.get_state(), "escaping": True})
+    return planner
 
 
 class CountChecks:
@@ -280,7 +315,8 @@ def measure(
     with CountChecks() as counter:
         for _ in range(ref_repeat):
             t0 = time.perf_counter()
-            r = case.reference(scene, case.params, vel)
+            extra = {"escaping": True} if case.escaping else {}
+            r = case.reference(scene, case.params, vel, **extra)
             ref_times.append(time.perf_counter() - t0)
     ref_checks = counter.calls // ref_repeat
     plain = fresh(case, scene).plan(inp)
@@ -314,7 +350,7 @@ def verdict(median: float, best: float, cpp_ms: float | None) -> str:
     return "[yellow]min only[/yellow]" if best <= target else "[red]no[/red]"
 
 
-ROW = ("planner", "samples", "velocity")
+ROW = ("planner", "samples", "scene", "velocity")
 SPEED_COLUMNS = (*ROW, "median ms", "min ms", "rollout poses", "poses/s", "C++ ms", "target ms",
                  "meets target")  # fmt: skip
 VERSUS_COLUMNS = (*ROW, "ref ms", "ref poses/s", "fast ms", "speed-up", "ref checks",
@@ -331,7 +367,7 @@ def main() -> None:
     if repeat < 1 or ref_repeat < 1:
         parser.error("--repeat and --ref-repeat must be at least 1")
     con = Console(width=max(Console().width, 150))
-    scene = build_scene()
+    scenes = {name: build() for name, build in SCENES.items()}
     start = time.perf_counter()
     speed = Table(title=f"per-tick planning time: median and min of {repeat} ticks, fresh planner "
                   f"each (vs the C++ originals)")  # fmt: skip
@@ -343,12 +379,13 @@ def main() -> None:
         versus.add_column(col, justify="right")
     failed = 0
     for case in CASES:
+        scene = scenes[case.scene]
         for name, vel in VELOCITIES.items():
             m = measure(case, scene, vel, repeat, ref_repeat)
             median, best = statistics.median(m.times), min(m.times)
             ref_median = statistics.median(m.ref_times)
             failed += m.failed
-            row = (case.label, case.samples, name)
+            row = (case.label, case.samples, case.scene, name)
             speed.add_row(
                 *row,
                 ms(median),

@@ -226,6 +226,9 @@ class SampleStatus(IntEnum):
     RULE = 8
     """Legal, but refused by a planner rule (e.g. an in-place turn that does not bring the
     heading closer to the goal)."""
+    SKIPPED = 9
+    """Not rolled out: the least cost its rollout could have was no better than the chosen
+    sample's, so it could not change the decision (legality unknown)."""
 
 
 class DecisionStatus(StrEnum):

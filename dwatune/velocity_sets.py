@@ -36,6 +36,7 @@ from dwatune.types import F64, SampleSet, SampleStatus
 #: Which sample went furthest through a planner, worst first: the best of a plane point is the
 #: one with the highest rank (the cheapest among the kept).
 STATUS_RANK: dict[SampleStatus, int] = {
+    SampleStatus.SKIPPED: -1,
     SampleStatus.TOO_SLOW: 0,
     SampleStatus.TOO_FAST: 1,
     SampleStatus.NO_MOTION: 2,

@@ -141,7 +141,7 @@ def test_chosen_rollout_never_touches_a_lethal_cell(seed: int, fx: float, fy: fl
 
 
 def test_no_legal_sample_starts_an_escape_that_searches_backward() -> None:
-    pl = make()
+    pl = make(keep=True)  # every sample's status (without keep_rollouts most are skipped)
     behind = line_plan(3.0, 0.5)  # the goal lies behind the robot
     # Tick 1: a lethal cell on the footprint's rear edge: every rollout collides at once.
     trapped = np.zeros((120, 120), dtype=np.uint8)
@@ -298,14 +298,21 @@ def test_search_matches_reference(
         data, 0.1, 0.0, 0.0, FOOT22, path_grid, goal_grid, plan[:, :2], (x, y, th), vel32,
         samples, moving, c,
     )  # fmt: skip
-    assert s.status.tolist() == statuses
     want = np.array(totals)
+    skipped = s.status == SampleStatus.SKIPPED
     uncosted = np.isnan(s.total) & (s.status == SampleStatus.KEPT)
-    assert keep is False or not uncosted.any()
-    if uncosted.any():
-        assert np.all(want[uncosted] >= want[best])
-        assert np.all(np.isnan(s.terms[uncosted, 2]))
-    np.testing.assert_array_equal(s.total[~uncosted], want[~uncosted])
+    assert keep is False or not (uncosted.any() or skipped.any())
+    # what is skipped or left uncosted could not win: illegal, costlier, or a later tie
+    index = np.arange(len(want))
+    for left in (skipped, uncosted & (index < best)):
+        assert np.all(np.isnan(want[left]) | (want[left] > (want[best] if best >= 0 else -1)))
+    later = uncosted & (index > best)
+    assert np.all(want[later] >= want[best])
+    assert np.all(np.isnan(s.terms[uncosted, 2]))
+    assert [st for st, k in zip(statuses, skipped, strict=True) if not k] == s.status[
+        ~skipped
+    ].tolist()
+    np.testing.assert_array_equal(s.total[~uncosted & ~skipped], want[~uncosted & ~skipped])
     assert s.chosen == best
     if best >= 0:
         assert s.chosen_rollout is not None

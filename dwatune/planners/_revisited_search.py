@@ -16,11 +16,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners._rollout_tp import KEPT, _tp_rollout_kernel, _tp_steps_all_kernel
+from dwatune.planners._rollout_tp import (
+    KEPT,
+    NO_PATH,
+    _tp_bound_kernel,
+    _tp_rollout_kernel,
+    _tp_steps_all_kernel,
+)
 from dwatune.planners._tp_footprint import BLOCK_SHIFT, _block_max_kernel
 from dwatune.types import F64, Costmap, SampleStatus
 
 NO_MOTION = int(SampleStatus.NO_MOTION)
+SKIPPED = int(SampleStatus.SKIPPED)
 
 
 @kernel
@@ -50,26 +57,72 @@ def _revisited_search_kernel(
     best_traj: F64,
     prune: bool,
 ) -> tuple[int, float]:
-    """Roll out every sample; return (best index or -1, its cost).
-
-    With ``prune``, each rollout gets the best cost so far as its bound (see
-    ``_tp_rollout_kernel``): a legal sample that cannot win is KEPT with NaN cost and occ_cost.
+    """Roll out the samples; return (best index or -1, its cost).
 
     Sample i's rollout is written to ``buf`` from row ``offsets[i]`` (all offsets 0 keep only
     the best, copied to ``best_traj``); ``terms`` rows get the raw cost terms of legal samples.
+
+    Without ``prune`` every moving sample is rolled out in order. With it, each one's least
+    possible cost is found first (its poses and the distances its cost takes, occ_cost 0:
+    ``_tp_bound_kernel``), and the samples are rolled out from the lowest bound up, each with
+    the best cost so far as its bound (see ``_tp_rollout_kernel``), until no sample left can
+    beat the best (a lower cost, or the same cost at a lower index, as the loop in order
+    keeps the first least cost): those are SKIPPED. The best is the in-order loop's.
     """
+    nsamp = samples.shape[0]
+    row = np.empty(4, dtype=np.float64)
+    low = np.full(nsamp, math.inf)
+    for i in range(nsamp):
+        status[i] = NO_MOTION if not moving[i] else SKIPPED
+        total[i] = math.nan
+        terms[i, :] = math.nan
+        npts[i] = 0
+    first = 0
+    while first < nsamp and not moving[first]:
+        first += 1
+    if first < nsamp:
+        # Every rollout starts at the start pose: when the first one fails there, every one
+        # does, the same way (with heading_scoring a missing path is looked up only at some
+        # poses, so that case is not shared).
+        cost, st, n = _tp_rollout_kernel(
+            data, res, ox, oy, fx, fy, block_max, path_grid, goal_grid, plan_xy, start, vel,
+            samples[first], cfg, flags, buf[offsets[first] :], row, math.inf,
+        )  # fmt: skip
+        if n == 0 and st != KEPT and (st != NO_PATH or not flags[0]):
+            for i in range(nsamp):
+                if moving[i]:
+                    status[i] = st
+            return -1, -1.0
+    if prune:
+        longest = buf.shape[0]
+        trig = np.empty((longest, 2))
+        update = np.empty(longest, dtype=np.bool_)
+        for i in range(nsamp):
+            if moving[i]:
+                low[i] = _tp_bound_kernel(
+                    path_grid, goal_grid, res, ox, oy, start, vel, samples[i], cfg, flags, buf,
+                    trig, update,
+                )  # fmt: skip
+        order = np.argsort(low, kind="mergesort")  # ties keep the loop's order
+    else:
+        order = np.arange(nsamp)
     best = -1
     best_cost = -1.0
-    row = np.empty(4, dtype=np.float64)
-    for i in range(samples.shape[0]):
+    for j in range(nsamp):
+        i = order[j]
         if not moving[i]:
-            status[i] = NO_MOTION
-            total[i] = math.nan
-            terms[i, :] = math.nan
-            npts[i] = 0
             continue
+        bound = math.inf
+        if prune:
+            if low[i] == math.inf:
+                # no rollout left can be legal: they fail wherever they fail, unseen
+                break
+            if best >= 0:
+                if low[i] > best_cost or (low[i] == best_cost and i > best):
+                    break  # every later bound is at least this one
+                # an earlier sample wins a tie
+                bound = best_cost if i > best else np.nextafter(best_cost, math.inf)
         traj = buf[offsets[i] :]
-        bound = best_cost if prune and best >= 0 else math.inf
         cost, st, n = _tp_rollout_kernel(
             data, res, ox, oy, fx, fy, block_max, path_grid, goal_grid, plan_xy, start, vel,
             samples[i], cfg, flags, traj, row, bound,
@@ -77,12 +130,10 @@ def _revisited_search_kernel(
         npts[i] = n
         status[i] = st
         if st != KEPT:
-            total[i] = math.nan
-            terms[i, :] = math.nan
             continue
         total[i] = cost
         terms[i, :] = row
-        if cost >= 0.0 and (best < 0 or cost < best_cost):
+        if cost >= 0.0 and (best < 0 or cost < best_cost or (cost == best_cost and i < best)):
             best = i
             best_cost = cost
             best_traj[:n] = traj[:n]
@@ -129,8 +180,9 @@ def search(
     ``cfg`` and ``flags`` are TrajectoryPlanner's rollout configuration (see
     ``_tp_rollout_kernel``); ``moving`` False marks the dead-band samples, never rolled out.
     ``threads`` > 1 splits the samples into chunks searched in parallel threads; the result does
-    not depend on it. Without ``keep_rollouts`` a legal sample that cannot beat the best so far
-    is not costed (status KEPT, total and occ_cost NaN); with it every total is computed.
+    not depend on it. Without ``keep_rollouts`` the samples whose least possible cost cannot
+    beat the best are SKIPPED, and a legal sample found unable to win on the way is not costed
+    (status KEPT, total and occ_cost NaN); with it every sample is rolled out and costed.
     """
     shape = costmap.data.shape
     if path_grid.shape != shape or goal_grid.shape != shape:

@@ -150,6 +150,100 @@ def _tp_cost_kernel(
 
 
 @kernel
+def _tp_poses_kernel(
+    start: F64, vel: F64, sample: F64, cfg: F64, heading_scoring: bool, n: int, traj: F64,
+    trig: F64, update: NDArray[np.bool_],
+) -> int:  # fmt: skip
+    """generateTrajectory's ``n`` poses from ``start`` (x, y, th) at odometry ``vel`` toward
+    ``sample``, into ``traj`` (with each pose's cos and sin of th in ``trig``), as the original
+    integrates them. ``update[k]``: pose k sets the path and goal distances (every pose, or with
+    heading_scoring those whose time lies in [hst, hst + dt)). Returns the last such pose, or -1.
+    """
+    acc_x, acc_y, acc_th = cfg[0], cfg[1], cfg[2]
+    sim_time = cfg[3]
+    hst = cfg[6]
+    vx_s, vy_s, w_s = sample[0], sample[1], sample[2]
+    dt = sim_time / n
+    t = 0.0
+    x, y, th = start[0], start[1], start[2]
+    vx, vy, w = vel[0], vel[1], vel[2]
+    cos_th = math.cos(th)
+    sin_th = math.sin(th)
+    trig_th = th
+    scored = -1
+    for k in range(n):
+        if th != trig_th:
+            cos_th = math.cos(th)
+            sin_th = math.sin(th)
+            trig_th = th
+        traj[k, 0] = x
+        traj[k, 1] = y
+        traj[k, 2] = th
+        trig[k, 0] = cos_th
+        trig[k, 1] = sin_th
+        update[k] = not heading_scoring or (t >= hst and t < hst + dt)
+        if update[k]:
+            scored = k
+        vx = _ramp_kernel(vx_s, vx, acc_x, dt)
+        vy = _ramp_kernel(vy_s, vy, acc_y, dt)
+        w = _ramp_kernel(w_s, w, acc_th, dt)
+        if vy == 0.0:
+            # vy * cos(pi/2 + th) is a zero: skipping it changes at most the sign of a zero.
+            nx = x + (vx * cos_th) * dt
+            ny = y + (vx * sin_th) * dt
+        else:
+            nx = x + (vx * cos_th + vy * math.cos(math.pi / 2 + th)) * dt
+            ny = y + (vx * sin_th + vy * math.sin(math.pi / 2 + th)) * dt
+        th = th + w * dt
+        x = nx
+        y = ny
+        t += dt
+    return scored
+
+
+@kernel
+def _tp_end_terms_kernel(
+    path_grid: F64, goal_grid: F64, res: float, ox: float, oy: float, traj: F64, scored: int,
+    cfg: F64, simple_attractor: bool,
+) -> tuple[float, float, bool]:  # fmt: skip
+    """(path_dist, goal_dist) a legal rollout of the poses ``traj`` ends with, and False when
+    it cannot be legal (the pose they come from is off the map or has no path)."""
+    size_y, size_x = path_grid.shape
+    k = traj.shape[0] - 1 if simple_attractor else scored
+    if k < 0:
+        return 0.0, 0.0, True
+    cx, cy = _world_to_cell_kernel(traj[k, 0], traj[k, 1], ox, oy, res, size_x, size_y)
+    if cx < 0:
+        return 0.0, 0.0, False
+    if simple_attractor:
+        gdx = traj[k, 0] - cfg[11]
+        gdy = traj[k, 1] - cfg[12]
+        return 0.0, gdx * gdx + gdy * gdy, True
+    path_end = path_grid[cy, cx]
+    goal_end = goal_grid[cy, cx]
+    return path_end, goal_end, not (cfg[10] <= goal_end or cfg[10] <= path_end)
+
+
+@kernel
+def _tp_bound_kernel(
+    path_grid: F64, goal_grid: F64, res: float, ox: float, oy: float, start: F64, vel: F64,
+    sample: F64, cfg: F64, flags: NDArray[np.bool_], traj: F64, trig: F64,
+    update: NDArray[np.bool_],
+) -> float:  # fmt: skip
+    """The least cost a legal rollout of ``sample`` can have (occ_cost and heading_diff 0), inf
+    when it cannot be legal; ``traj``, ``trig``, ``update`` are scratch rows (at least its step
+    count)."""
+    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg[3], cfg[4], cfg[5], flags[0])
+    scored = _tp_poses_kernel(start, vel, sample, cfg, flags[0], n, traj, trig, update)
+    path_end, goal_end, possible = _tp_end_terms_kernel(
+        path_grid, goal_grid, res, ox, oy, traj[:n], scored, cfg, flags[1]
+    )
+    if not possible:
+        return math.inf
+    return _tp_cost_kernel(flags[0], cfg[9], cfg[7], cfg[8], 0.0, path_end, goal_end, 0.0)
+
+
+@kernel
 def _tp_rollout_kernel(
     data: NDArray[np.uint8],
     res: float,
@@ -189,75 +283,22 @@ def _tp_rollout_kernel(
     """
     size_y, size_x = data.shape
     block_shift = _block_shift_kernel(size_x, size_y, block_max)
-    acc_x, acc_y, acc_th = cfg[0], cfg[1], cfg[2]
-    sim_time = cfg[3]
-    hst = cfg[6]
     b_p, b_g, c_o = cfg[7], cfg[8], cfg[9]
     impossible = cfg[10]
     heading_scoring = flags[0]
     simple_attractor = flags[1]
-    vx_s, vy_s, w_s = sample[0], sample[1], sample[2]
-    n = _tp_steps_kernel(vx_s, vy_s, w_s, sim_time, cfg[4], cfg[5], heading_scoring)
-    dt = sim_time / n
-    # First the poses alone (they do not depend on the costmap), with each one's time and trig.
+    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg[3], cfg[4], cfg[5], heading_scoring)
+    # First the poses alone (they do not depend on the costmap), with each one's trig.
     trig = np.empty((n, 2))
-    # with heading_scoring, the poses whose time falls in [hst, hst + dt) update the distances
     update = np.empty(n, dtype=np.bool_)
-    t = 0.0
-    x, y, th = start[0], start[1], start[2]
-    vx, vy, w = vel[0], vel[1], vel[2]
-    cos_th = math.cos(th)
-    sin_th = math.sin(th)
-    trig_th = th
-    scored = -1  # the pose whose path and goal distances the cost takes (-1: none)
-    for k in range(n):
-        if th != trig_th:
-            cos_th = math.cos(th)
-            sin_th = math.sin(th)
-            trig_th = th
-        traj[k, 0] = x
-        traj[k, 1] = y
-        traj[k, 2] = th
-        trig[k, 0] = cos_th
-        trig[k, 1] = sin_th
-        update[k] = not heading_scoring or (t >= hst and t < hst + dt)
-        if update[k]:
-            scored = k
-        vx = _ramp_kernel(vx_s, vx, acc_x, dt)
-        vy = _ramp_kernel(vy_s, vy, acc_y, dt)
-        w = _ramp_kernel(w_s, w, acc_th, dt)
-        if vy == 0.0:
-            # vy * cos(pi/2 + th) is a zero: skipping it changes at most the sign of a zero.
-            nx = x + (vx * cos_th) * dt
-            ny = y + (vx * sin_th) * dt
-        else:
-            nx = x + (vx * cos_th + vy * math.cos(math.pi / 2 + th)) * dt
-            ny = y + (vx * sin_th + vy * math.sin(math.pi / 2 + th)) * dt
-        th = th + w * dt
-        x = nx
-        y = ny
-        t += dt
-    if simple_attractor:
-        scored = n - 1
-    # The distances the cost will take, if the rollout stays legal: a lower bound with occ 0.
-    path_end = 0.0
-    goal_end = 0.0
-    if scored >= 0:
-        cx, cy = _world_to_cell_kernel(
-            traj[scored, 0], traj[scored, 1], ox, oy, res, size_x, size_y
-        )
-        if simple_attractor:
-            gdx = traj[scored, 0] - cfg[11]
-            gdy = traj[scored, 1] - cfg[12]
-            goal_end = gdx * gdx + gdy * gdy
-        elif cx >= 0:
-            path_end = path_grid[cy, cx]
-            goal_end = goal_grid[cy, cx]
+    scored = _tp_poses_kernel(start, vel, sample, cfg, heading_scoring, n, traj, trig, update)
+    path_end, goal_end, possible = _tp_end_terms_kernel(
+        path_grid, goal_grid, res, ox, oy, traj[:n], scored, cfg, simple_attractor
+    )
     prune = c_o >= 0.0 and bound < math.inf
-    exact = not (
-        prune and _tp_cost_kernel(heading_scoring, c_o, b_p, b_g, 0.0, path_end, goal_end, 0.0)
-        >= bound
-    )  # fmt: skip
+    low = _tp_cost_kernel(heading_scoring, c_o, b_p, b_g, 0.0, path_end, goal_end, 0.0)
+    # a rollout that cannot be legal only needs its first illegal pose found
+    exact = not (prune and (not possible or low >= bound))
     path_dist = 0.0
     goal_dist = 0.0
     occ = 0.0

@@ -48,6 +48,7 @@ STATUS_STYLE: dict[SampleStatus, tuple[str, str, str | None, float]] = {
     SampleStatus.NO_PATH: ("no path", "s", "#f76707", 0.6),
     SampleStatus.OSCILLATION: ("oscillation", "P", "#9c36b5", 0.7),
     SampleStatus.RULE: ("refused by a rule", "v", "#868e96", 0.7),
+    SampleStatus.SKIPPED: ("skipped: could not win", ".", "#ced4da", 0.4),
 }
 CHOSEN = "#e64980"
 RECORDED = "#1971c2"

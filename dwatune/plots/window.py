@@ -71,6 +71,7 @@ COUNT_NAMES = {
     SampleStatus.NO_PATH: "no path",
     SampleStatus.OSCILLATION: "oscillation",
     SampleStatus.RULE: "refused by a rule",
+    SampleStatus.SKIPPED: "skipped (could not win)",
 }
 CMAP = "viridis_r"
 
