@@ -141,7 +141,7 @@ def test_chosen_rollout_never_touches_a_lethal_cell(seed: int, fx: float, fy: fl
 
 
 def test_no_legal_sample_starts_an_escape_that_searches_backward() -> None:
-    pl = make()
+    pl = make(keep=True)  # every sample's status (without keep_rollouts most are skipped)
     behind = line_plan(3.0, 0.5)  # the goal lies behind the robot
     # Tick 1: a lethal cell on the footprint's rear edge: every rollout collides at once.
     trapped = np.zeros((120, 120), dtype=np.uint8)
@@ -243,10 +243,16 @@ ROUND = Footprint.build(robot_radius=0.22)
 FOOT22 = ROUND.vertices
 
 
+@pytest.mark.parametrize("keep", [True, False], ids=["complete", "pruned"])
 @pytest.mark.kernels
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.booleans(), st.booleans(), st.booleans())
-def test_search_matches_reference(seed: int, heading: bool, attractor: bool, esc: bool) -> None:
+def test_search_matches_reference(
+    keep: bool, seed: int, heading: bool, attractor: bool, esc: bool
+) -> None:
+    """Complete: every total is the reference's. Pruned (no keep_rollouts): the same statuses
+    and choice; a legal sample may be left uncosted (NaN), only if the reference costs it at
+    least the chosen one's cost."""
     rng = np.random.default_rng(seed)
     data = rng.choice(np.array([0, 0, 0, 40, 200, 253, 254, 255], dtype=np.uint8), size=(24, 24))
     data[8:16, 8:16] = rng.choice(np.array([0, 0, 30, 253], dtype=np.uint8), size=(8, 8))
@@ -257,7 +263,7 @@ def test_search_matches_reference(seed: int, heading: bool, attractor: bool, esc
         heading_scoring=heading, simple_attractor=attractor, heading_scoring_timestep=0.1,
         meter_scoring=bool(rng.integers(2)),
     )  # fmt: skip
-    pl = RevisitedDWAPlanner(PlannerConfig(p, ROUND), keep_rollouts=True)
+    pl = RevisitedDWAPlanner(PlannerConfig(p, ROUND), keep_rollouts=keep)
     if esc:
         pl.set_state({**pl.get_state(), "escaping": True, "escape_x": 1.2, "escape_y": 1.2})
     plan = np.column_stack([rng.uniform(0.0, 2.4, 4), rng.uniform(0.0, 2.4, 4), np.zeros(4)])
@@ -292,8 +298,21 @@ def test_search_matches_reference(seed: int, heading: bool, attractor: bool, esc
         data, 0.1, 0.0, 0.0, FOOT22, path_grid, goal_grid, plan[:, :2], (x, y, th), vel32,
         samples, moving, c,
     )  # fmt: skip
-    assert s.status.tolist() == statuses
-    np.testing.assert_array_equal(s.total, np.array(totals))
+    want = np.array(totals)
+    skipped = s.status == SampleStatus.SKIPPED
+    uncosted = np.isnan(s.total) & (s.status == SampleStatus.KEPT)
+    assert keep is False or not (uncosted.any() or skipped.any())
+    # what is skipped or left uncosted could not win: illegal, costlier, or a later tie
+    index = np.arange(len(want))
+    for left in (skipped, uncosted & (index < best)):
+        assert np.all(np.isnan(want[left]) | (want[left] > (want[best] if best >= 0 else -1)))
+    later = uncosted & (index > best)
+    assert np.all(want[later] >= want[best])
+    assert np.all(np.isnan(s.terms[uncosted, 2]))
+    assert [st for st, k in zip(statuses, skipped, strict=True) if not k] == s.status[
+        ~skipped
+    ].tolist()
+    np.testing.assert_array_equal(s.total[~uncosted & ~skipped], want[~uncosted & ~skipped])
     assert s.chosen == best
     if best >= 0:
         assert s.chosen_rollout is not None
