@@ -231,6 +231,10 @@ class SampleStatus(IntEnum):
     sample's, so it could not change the decision (legality unknown)."""
 
 
+STATUS_NAMES = tuple(s.name.lower() for s in SampleStatus)
+"""The built-in rejection reasons (and "kept"): each SampleStatus's lower-case name, by value."""
+
+
 class DecisionStatus(StrEnum):
     """The outcome of one planning cycle."""
 
@@ -248,6 +252,11 @@ class SampleSet:
     planner compared (NaN where the sample was never scored). ``group`` names the candidate
     block a sample belongs to (``group_names[group[i]]``). ``chosen`` is -1 when none was.
     ``rollouts`` holds every rolled-out trajectory (T_i, 3) when asked for, else None.
+
+    ``reason`` says which limit or critic ended each sample: ``reason_names[reason[i]]``, where
+    the names begin with :data:`STATUS_NAMES` (a built-in reason's index is its status) and go
+    on with a planner's own reasons (a plugin critic's name, whose samples have status RULE).
+    None means the statuses say it all.
     """
 
     vx: F64
@@ -263,6 +272,8 @@ class SampleSet:
     chosen: int
     chosen_rollout: F64 | None
     rollouts: tuple[F64, ...] | None = None
+    reason: NDArray[np.int8] | None = None
+    reason_names: tuple[str, ...] = STATUS_NAMES
 
     def __post_init__(self) -> None:
         n = self.vx.shape[0]
@@ -286,6 +297,17 @@ class SampleSet:
         if self.rollouts is not None and len(self.rollouts) != n:
             msg = f"SampleSet.rollouts must hold {n} trajectories, got {len(self.rollouts)}"
             raise ValueError(msg)
+        if self.reason_names[: len(STATUS_NAMES)] != STATUS_NAMES:
+            msg = f"SampleSet.reason_names must begin with {STATUS_NAMES}"
+            raise ValueError(msg)
+        r = self.reason
+        if r is not None and (
+            r.shape != (n,)
+            or r.dtype != np.int8
+            or (n and not 0 <= int(r.min()) <= int(r.max()) < len(self.reason_names))
+        ):
+            msg = f"SampleSet.reason must be int8 ({n},) indices of reason_names"
+            raise ValueError(msg)
 
     def __len__(self) -> int:
         return int(self.vx.shape[0])
@@ -293,6 +315,16 @@ class SampleSet:
     def count(self, status: SampleStatus) -> int:
         """Return how many samples ended with ``status``."""
         return int(np.count_nonzero(self.status == status))
+
+    def reasons(self) -> NDArray[np.int8]:
+        """Return each sample's index into ``reason_names`` (its status where not told)."""
+        return self.status if self.reason is None else self.reason
+
+    def rejection_counts(self) -> dict[str, int]:
+        """Return how many samples each reason rejected, by reason name (all listed, not kept)."""
+        counts = np.bincount(self.reasons().astype(np.intp), minlength=len(self.reason_names))
+        names = self.reason_names
+        return {names[i]: int(counts[i]) for i in range(len(names)) if i != SampleStatus.KEPT}
 
 
 @dataclass(frozen=True, slots=True)

@@ -8,13 +8,18 @@ from dwatune.footprint import Footprint
 from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import (
+    DWA_CRITICS,
     Aggregation,
+    Batch,
+    Grids,
     OscillationCritic,
+    Tick,
     map_grid_costs,
     obstacle_costs,
     twirling_costs,
 )
-from dwatune.planners.dwa.scoring import Grids, Scales, score_samples
+from dwatune.planners.dwa.critics.map_grid_critics import MapGridCritic
+from dwatune.planners.dwa.scoring import Reasons, score_samples
 from dwatune.planners.footprint_cost import footprint_costs
 from dwatune.planners.params import DWAParams
 from dwatune.types import Costmap, SampleStatus
@@ -161,7 +166,7 @@ def test_map_grid_aggregations_and_forward_shift() -> None:
 
 
 def test_oscillation_flags_reject_reversals_until_the_robot_moves_on() -> None:
-    osc = OscillationCritic(reset_dist=0.05, reset_angle=0.2)
+    osc = OscillationCritic(DWAParams())
     here = gen.as_f32([0.0, 0.0, 0.0])
     osc.update(here, gen.as_f32([0.0, 0.0, 0.5]), min_vel_trans=0.1)  # rotating positive
     assert not osc.restricted()
@@ -185,11 +190,11 @@ def test_oscillation_flags_reject_reversals_until_the_robot_moves_on() -> None:
 
 
 def test_oscillation_state_round_trips() -> None:
-    osc = OscillationCritic(0.05, 0.2)
+    osc = OscillationCritic(DWAParams())
     osc.update(gen.as_f32([1, 2, 3]), gen.as_f32([0.0, 0.1, 0.0]), 0.1)
     osc.update(gen.as_f32([1, 2, 3]), gen.as_f32([0.0, -0.1, 0.0]), 0.1)
-    other = OscillationCritic(0.05, 0.2)
-    other.restore(osc.state())
+    other = OscillationCritic(DWAParams())
+    other.set_state(osc.get_state())
     assert other.flags == osc.flags
     assert other.flags["strafe_neg_only"]
     assert other.prev_pos.tolist() == [1.0, 2.0, 3.0]
@@ -200,8 +205,14 @@ def test_twirling_is_the_rotational_speed() -> None:
 
 
 def _score(params, cm, r, status, grids, scales, osc=None):
-    osc = osc or OscillationCritic(0.05, 0.2)
-    return score_samples(params, cm, SQUARE, r, status, grids, scales, osc)
+    osc = osc or OscillationCritic(params)
+    critics = [osc if make is OscillationCritic else make(params) for make in DWA_CRITICS]
+    for critic in critics:
+        if isinstance(critic, MapGridCritic):
+            critic.grids = grids
+    here, plan = gen.as_f32([0.0, 0.0, 0.0]), np.zeros((1, 3))
+    tick = Tick(params, cm, SQUARE, here, here, plan, plan, None, True)
+    return score_samples(critics, scales, Reasons(critics), Batch(tick, r), status)
 
 
 def test_scoring_order_statuses_scales_and_first_of_equal_costs() -> None:
@@ -217,7 +228,7 @@ def test_scoring_order_statuses_scales_and_first_of_equal_costs() -> None:
     r = _rollouts(*trajs, commands=cmds)
     status = np.zeros(5, np.int8)
     status[4] = SampleStatus.TOO_SLOW
-    scales = Scales(1.0, 0.01, 0.04, 0.0, 0.03, 0.04, 0.1)
+    scales = (1.0, 0.01, 0.04, 0.0, 0.03, 0.04, 0.1)
     out = _score(DWAParams(), cm, r, status, grids, scales)
     assert out.status.tolist() == [0, SampleStatus.COLLISION, SampleStatus.NO_PATH, 0, 1]
     assert out.total[0] == 0.0 + 0.03 * 2.0 + 0.1 * 0.5
@@ -240,7 +251,7 @@ def test_occdist_zero_switches_the_footprint_check_off() -> None:
         r,
         np.zeros(1, np.int8),
         _grids(free, free, free, free),
-        Scales(1.0, 0.01, 0.04, 0.03, 0.03, 0.04, 0.0),
+        (1.0, 0.01, 0.04, 0.03, 0.03, 0.04, 0.0),
     )
     off = _score(
         replace(DWAParams(), occdist_scale=0.0),
@@ -248,7 +259,7 @@ def test_occdist_zero_switches_the_footprint_check_off() -> None:
         r,
         np.zeros(1, np.int8),
         _grids(free, free, free, free),
-        Scales(1.0, 0.0, 0.04, 0.03, 0.03, 0.04, 0.0),
+        (1.0, 0.0, 0.04, 0.03, 0.03, 0.04, 0.0),
     )
     assert on.status.tolist() == [SampleStatus.COLLISION]
     assert off.status.tolist() == [SampleStatus.KEPT]
@@ -258,7 +269,7 @@ def test_occdist_zero_switches_the_footprint_check_off() -> None:
 def test_oscillation_rejects_first_and_off_map_is_its_own_status() -> None:
     cm = _map()
     free = np.zeros(cm.data.shape)
-    osc = OscillationCritic(0.05, 0.2)
+    osc = OscillationCritic(DWAParams())
     osc.flags["forward_pos_only"] = True
     r = _rollouts([AT], [(1.9, 0.525, 0.0)], commands=[(-0.1, 0, 0), (0.1, 0, 0)])
     out = _score(
@@ -267,7 +278,7 @@ def test_oscillation_rejects_first_and_off_map_is_its_own_status() -> None:
         r,
         np.zeros(2, np.int8),
         _grids(free, free, free, free),
-        Scales(1.0, 0.0, 0.04, 0.03, 0.03, 0.04, 0.0),
+        (1.0, 0.0, 0.04, 0.03, 0.03, 0.04, 0.0),
         osc,
     )
     assert out.status.tolist() == [SampleStatus.OSCILLATION, SampleStatus.OFF_MAP]

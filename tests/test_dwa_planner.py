@@ -140,7 +140,7 @@ def test_latch_keeps_stop_rotate_after_drifting_off_the_goal() -> None:
 
 def test_new_plan_clears_the_oscillation_flags() -> None:
     planner = _planner()
-    planner._osc.flags["forward_pos_only"] = True
+    planner.critic("oscillation").flags["forward_pos_only"] = True
     _tick(planner, _plan(2.0))
     assert planner.get_state()["oscillation"]["flags"]["forward_pos_only"] is False
 
@@ -151,7 +151,7 @@ def test_one_plan_id_is_one_plan_whatever_its_odom_coordinates() -> None:
     planner, cm = _planner(), _costmap()
     first = PlannerInput(cm, np.zeros(3), np.zeros(3), _plan(2.0), plan_id=7)
     planner.plan(first)
-    planner._osc.flags["forward_pos_only"] = True
+    planner.critic("oscillation").flags["forward_pos_only"] = True
     shifted = _plan(2.0) + np.array([0.0, 0.02, 0.0])
     planner.plan(PlannerInput(cm, np.zeros(3), np.zeros(3), shifted, plan_id=7))
     assert planner.get_state()["oscillation"]["flags"]["forward_pos_only"] is True
@@ -194,7 +194,7 @@ def test_state_round_trips_through_json() -> None:
     plan = _plan(0.05, yaw=1.0)
     planner = _planner(latch_xy_goal_tolerance=True)
     _tick(planner, plan)
-    planner._osc.flags["rot_neg_only"] = True
+    planner.critic("oscillation").flags["rot_neg_only"] = True
     state = json.loads(json.dumps(planner.get_state()))
     other = _planner(latch_xy_goal_tolerance=True)
     other.set_state(state)

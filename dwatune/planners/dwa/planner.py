@@ -6,37 +6,37 @@ window (and the pruning, which also trims the stored plan, with prune_plan); the
 targets; then the stop-rotate controller within the xy tolerance of the goal, else the sampling
 (findBestPath) and the oscillation flag update.
 
-State kept between ticks, as the original keeps it: the oscillation flags, the xy latch, the
-rotating-to-goal flag, how many points pruning erased from the stored plan, the alignment
-critic's targets (only updated while far from the goal), and the map grids of the last
-sampling cycle, which the stop-rotate checks reuse because the original prepares its critics
-only when sampling. The grids are not part of :meth:`DWAPlanner.get_state`; after
-:meth:`DWAPlanner.set_state` they are those of a planner never prepared (every cell DBL_MAX)
-until the next sampling cycle.
+The critics are an ordered list (:data:`dwatune.planners.dwa.critics.DWA_CRITICS`, or the
+``critics`` a planner is built with): each cycle they get their scale, are prepared before the
+sampling only (the stop-rotate checks read what the last sampling cycle prepared, as the
+original's do), score the samples (:mod:`.scoring`) and are debriefed with the chosen command.
+
+State kept between ticks, as the original keeps it: each critic's own (the oscillation flags,
+under the critic's name), the xy latch, the rotating-to-goal flag, how many points pruning
+erased from the stored plan, and the alignment critic's targets (only updated while far from
+the goal).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from time import perf_counter
 from typing import Any, ClassVar
 
 import numpy as np
 
 from dwatune.planners.base import PlannerConfig
-from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.description import WindowDescription
 from dwatune.planners.dwa import generator as gen
-from dwatune.planners.dwa.critics import CRITICS, OscillationCritic
+from dwatune.planners.dwa.critics import DWA_CRITICS, Batch, CriticFactory, Tick
 from dwatune.planners.dwa.describe import dwa_description
 from dwatune.planners.dwa.goal import StopRotateState, goal_reached, position_reached, stop_rotate
-from dwatune.planners.dwa.scoring import Grids, Scales, Scored, score_samples
-from dwatune.planners.grids import densify_plan, path_seeds
+from dwatune.planners.dwa.scoring import Reasons, Scored, score_samples
 from dwatune.planners.params import DWAParams
 from dwatune.planners.plan import plan_key, prune_plan, transform_plan
 from dwatune.types import (
     F64,
-    Costmap,
     Decision,
     DecisionStatus,
     PlannerInput,
@@ -45,6 +45,8 @@ from dwatune.types import (
 )
 
 ZERO = np.zeros(3)
+
+_STATE_KEYS = ("xy_tolerance_latch", "rotating_to_goal", "plan_key", "pruned", "alignment_targets")
 
 
 def _plan_list(plan: F64 | None) -> list[list[float]] | None:
@@ -63,30 +65,48 @@ class DWAPlanner:
     first-step velocity (the sample ramped from the current velocity over one step). Its
     totals are complete for every scored sample, where the original stops summing once a
     sample is already worse than the best (that never changes the choice); terms of critics
-    after the one that rejected a sample, or of critics with scale 0, are NaN.
+    after the one that rejected a sample, or of critics with scale 0, are NaN. ``critics``
+    are the critic factories in scoring order (names unique).
     """
 
     name: ClassVar[str] = "dwa"
     Params: ClassVar[type[DWAParams]] = DWAParams
 
-    def __init__(self, config: PlannerConfig[DWAParams], keep_rollouts: bool = False) -> None:
+    def __init__(
+        self,
+        config: PlannerConfig[DWAParams],
+        keep_rollouts: bool = False,
+        critics: Sequence[CriticFactory] = DWA_CRITICS,
+    ) -> None:
         self.config = config
         self.keep_rollouts = keep_rollouts
-        p = config.params
-        self._osc = OscillationCritic(p.oscillation_reset_dist, p.oscillation_reset_angle)
+        self.critics = tuple(make(config.params) for make in critics)
+        names = [c.name for c in self.critics]
+        clash = set(names) & set(_STATE_KEYS)
+        if len(set(names)) != len(names) or clash:
+            msg = f"critic names must be unique and none of {_STATE_KEYS}, got {names}"
+            raise ValueError(msg)
+        self.term_names = tuple(names)
+        self._reasons = Reasons(self.critics)
         self._goal = StopRotateState()
         self._plan_key: str | None = None
         self._pruned = 0
         self._global_plan: F64 | None = None
         self._align_targets: F64 | None = None
-        self._grids: Grids | None = None
 
     # -- state -------------------------------------------------------------------------------
 
+    def critic(self, name: str) -> Any:
+        """Return the critic called ``name`` (KeyError if none is)."""
+        for critic in self.critics:
+            if critic.name == name:
+                return critic
+        raise KeyError(name)
+
     def get_state(self) -> dict[str, Any]:
-        """Return the state between ticks (without the last cycle's grids) as JSON values."""
-        return {
-            "oscillation": self._osc.state(),
+        """Return the state between ticks as JSON values, each critic's under its name."""
+        state = {c.name: s for c in self.critics if (s := c.get_state()) is not None}
+        return state | {
             "xy_tolerance_latch": self._goal.latched,
             "rotating_to_goal": self._goal.rotating,
             "plan_key": self._plan_key,
@@ -96,7 +116,8 @@ class DWAPlanner:
 
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore what :meth:`get_state` returned (missing keys keep a fresh planner's values)."""
-        self._osc.restore(state.get("oscillation", {}))
+        for critic in self.critics:
+            critic.set_state(state.get(critic.name))
         self._goal = StopRotateState(
             bool(state.get("xy_tolerance_latch", False)), bool(state.get("rotating_to_goal", False))
         )
@@ -104,7 +125,6 @@ class DWAPlanner:
         self._plan_key = None if key is None else str(key)
         self._pruned = int(state.get("pruned", 0))
         self._align_targets = _plan_array(state.get("alignment_targets"))
-        self._grids = None
 
     # -- the cycle ---------------------------------------------------------------------------
 
@@ -127,13 +147,15 @@ class DWAPlanner:
         local = self._local_plan(inp)
         if local.shape[0] == 0:
             return Decision(ZERO.copy(), DecisionStatus.NO_PLAN, "no_plan")
-        front, scales = self._targets(inp, local)
+        tick = self._targets(inp, local)
+        scales = tuple(c.scale(tick) for c in self.critics)
         if position_reached(p, self._goal, inp.pose, self._global_plan[-1], latch):
-            return self._stop_rotate(inp, scales, start)
-        return self._find_best_path(inp, local, front, scales, start)
+            return self._stop_rotate(inp, tick, scales, start)
+        return self._find_best_path(inp, tick, scales, start)
 
     def _set_plan(self, key: str) -> None:
-        self._osc.reset()
+        for critic in self.critics:
+            critic.reset()
         self._goal.latched = False
         self._plan_key = key
         self._pruned = 0
@@ -153,10 +175,9 @@ class DWAPlanner:
             local = pruned
         return local
 
-    def _targets(self, inp: PlannerInput, local: F64) -> tuple[F64, Scales]:
-        """updatePlanAndLocalCosts: the nose goal's plan, and the scales (alignment's may be 0)."""
+    def _targets(self, inp: PlannerInput, local: F64) -> Tick:
+        """updatePlanAndLocalCosts: the critics' targets (the nose goal's plan, alignment's)."""
         p = self.config.params
-        res = inp.costmap.resolution
         pos = gen.as_f32(inp.pose)
         px, py = float(pos[0]), float(pos[1])
         gx, gy = float(local[-1, 0]), float(local[-1, 1])
@@ -166,38 +187,24 @@ class DWAPlanner:
         front = local.copy()
         front[-1, 0] = gx + fpd * math.cos(angle)
         front[-1, 1] = gy + fpd * math.sin(angle)
-        b_p, b_g = res * p.path_distance_bias, res * p.goal_distance_bias
-        alignment = 0.0
-        if sq_dist > fpd * fpd * p.cheat_factor:
-            alignment = b_p
+        far = sq_dist > fpd * fpd * p.cheat_factor
+        if far:
             self._align_targets = local
-        scales = Scales(1.0, p.occdist_scale, b_g, alignment, b_p, b_g, p.twirling_scale)
-        return front, scales
-
-    def _prepare(self, costmap: Costmap, local: F64, front: F64) -> Grids:
-        """Each map-grid critic's prepare(): reset and seed its grid for this costmap."""
-        res = costmap.resolution
-        path = path_seeds(costmap, densify_plan(local, res))
-        seeds = [path, path[-1:], path_seeds(costmap, densify_plan(front, res))[-1:]]
+        vel = gen.as_f32([inp.velocity[0], inp.velocity[1], gen.quaternion_yaw(inp.velocity[2])])
+        footprint = self.config.footprint
         targets = self._align_targets
-        alignment = 0
-        if targets is not local:
-            aligned = densify_plan(targets if targets is not None else np.zeros((0, 3)), res)
-            seeds.append(path_seeds(costmap, aligned))
-            alignment = 3
-        # seeds: path, goal, goal_front (the last path cell of each plan), alignment
-        return Grids(LazyGrids.search(costmap.data >= 253, seeds), (2, alignment, 0, 1))
+        return Tick(p, inp.costmap, footprint, pos, vel, local, front, targets, far)
 
     def _find_best_path(
-        self, inp: PlannerInput, local: F64, front: F64, scales: Scales, start: float
+        self, inp: PlannerInput, tick: Tick, scales: tuple[float, ...], start: float
     ) -> Decision:
         p = self.config.params
         t0 = perf_counter()
-        self._grids = self._prepare(inp.costmap, local, front)
+        for critic in self.critics:
+            critic.prepare(tick)
         t1 = perf_counter()
-        pos = gen.as_f32(inp.pose)
-        vel = gen.as_f32([inp.velocity[0], inp.velocity[1], gen.quaternion_yaw(inp.velocity[2])])
-        goal = gen.as_f32(local[-1])
+        pos, vel = tick.pose, tick.velocity
+        goal = gen.as_f32(tick.local_plan[-1])
         lo, hi = gen.velocity_window(p, pos, vel, goal, self.config.sim_period)
         samples = gen.sample_velocities(lo, hi, gen.sample_counts(p))
         status = gen.speed_status(p, samples)
@@ -205,12 +212,11 @@ class DWAPlanner:
         status[(status == SampleStatus.KEPT) & (steps == 0)] = SampleStatus.NO_MOTION
         rolled = gen.rollouts(p, pos, vel, samples, steps, status == SampleStatus.KEPT)
         t2 = perf_counter()
-        scored = score_samples(
-            p, inp.costmap, self.config.footprint, rolled, status, self._grids, scales, self._osc
-        )
+        scored = score_samples(self.critics, scales, self._reasons, Batch(tick, rolled), status)
         best = scored.best()
         if best >= 0:
-            self._osc.update(pos, rolled.commands[best], p.min_vel_trans)
+            for critic in self.critics:
+                critic.debrief(tick, rolled.commands[best])
         t3 = perf_counter()
         sample_set = self._sample_set(samples, scored, scales, best, rolled, "window")
         timings = {"prepare": t1 - t0, "rollout": t2 - t1, "critics": t3 - t2}
@@ -231,7 +237,7 @@ class DWAPlanner:
         )
 
     def _check(
-        self, inp: PlannerInput, scales: Scales, sample: tuple[float, float, float]
+        self, tick: Tick, scales: tuple[float, ...], sample: tuple[float, float, float]
     ) -> Scored:
         """DWAPlanner::checkTrajectory: one sample scored by every critic, flags cleared first.
 
@@ -239,30 +245,28 @@ class DWAPlanner:
         trajectory of zero velocity, which every critic scores 0: the check passes.
         """
         p = self.config.params
-        self._osc.reset()
-        pos = gen.as_f32(inp.pose)
-        vel = gen.as_f32([inp.velocity[0], inp.velocity[1], gen.quaternion_yaw(inp.velocity[2])])
+        # the original clears the oscillation flags here: every critic's reset()
+        for critic in self.critics:
+            critic.reset()
+        pos, vel = tick.pose, tick.velocity
         samples = gen.as_f32([sample]).reshape(1, 3)
         status = gen.speed_status(p, samples)
         steps = gen.step_counts(p, samples)
         status[(status == SampleStatus.KEPT) & (steps == 0)] = SampleStatus.NO_MOTION
         if status[0] != SampleStatus.KEPT:
-            return Scored(np.full((1, len(CRITICS)), np.nan), np.zeros(1), status)
+            return Scored(np.full((1, len(self.critics)), np.nan), np.zeros(1), status, status)
         rolled = gen.rollouts(p, pos, vel, samples, steps, status == SampleStatus.KEPT)
-        grids = self._grids
-        if grids is None or grids.shape != inp.costmap.data.shape:
-            grids = Grids.fresh(inp.costmap.data.shape)
-        return score_samples(
-            p, inp.costmap, self.config.footprint, rolled, status, grids, scales, self._osc
-        )
+        return score_samples(self.critics, scales, self._reasons, Batch(tick, rolled), status)
 
-    def _stop_rotate(self, inp: PlannerInput, scales: Scales, start: float) -> Decision:
+    def _stop_rotate(
+        self, inp: PlannerInput, tick: Tick, scales: tuple[float, ...], start: float
+    ) -> Decision:
         p = self.config.params
         assert self._global_plan is not None
         checks: list[tuple[tuple[float, float, float], Scored]] = []
 
         def check(sample: tuple[float, float, float]) -> bool:
-            scored = self._check(inp, scales, sample)
+            scored = self._check(tick, scales, sample)
             checks.append((sample, scored))
             return bool(scored.total[0] >= 0.0)
 
@@ -299,7 +303,7 @@ class DWAPlanner:
         self,
         samples: gen.F32,
         scored: Scored,
-        scales: Scales,
+        scales: tuple[float, ...],
         chosen: int,
         rolled: gen.Rollouts | None,
         group: str,
@@ -316,14 +320,16 @@ class DWAPlanner:
             omega=s[:, 2].copy(),
             status=scored.status,
             terms=scored.terms,
-            term_names=CRITICS,
-            term_scales=scales.as_array(),
+            term_names=self.term_names,
+            term_scales=np.array(scales, dtype=np.float64),
             total=scored.total,
             group=np.zeros(n, dtype=np.int8),
             group_names=(group,),
             chosen=chosen,
             chosen_rollout=chosen_rollout,
             rollouts=every,
+            reason=scored.reason,
+            reason_names=self._reasons.names,
         )
 
     def describe(

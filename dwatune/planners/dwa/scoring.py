@@ -8,97 +8,76 @@ and the totals are summed in the same order with the same double operations, so 
 equals the original's complete cost bit for bit and the choice (first index of the minimum)
 is the original's. The early stop only ever skipped terms of samples that could not win, so
 the totals reported here are complete where the original's would have been partial.
+
+A rejection is attributed to the critic's reason for that cost (:mod:`.critics.base`): a
+built-in reason keeps its SampleStatus, any other is status RULE with its own reason index
+after :data:`dwatune.types.STATUS_NAMES`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dwatune.footprint import Footprint
-from dwatune.planners.bfs import LazyGrids
-from dwatune.planners.dwa.critics import (
-    CRITICS,
-    OscillationCritic,
-    obstacle_costs,
-    twirling_costs,
-)
-from dwatune.planners.dwa.critics.map_grid import dwa_map_grid_costs
-from dwatune.planners.dwa.generator import Rollouts
-from dwatune.planners.params import DWAParams
-from dwatune.types import F64, Costmap, SampleStatus
-
-DBL_MAX = float(np.finfo(np.float64).max)
-"""What a MapGrid cell holds before its first prepare() (MapCell's initial target_dist)."""
-
-_STATUS_OF_CODE = np.array(
-    [
-        SampleStatus.KEPT,  # unused: 0 and -1 are no critic's codes
-        SampleStatus.KEPT,
-        SampleStatus.NO_PATH,  # -2 unreachable
-        SampleStatus.NO_PATH,  # -3 obstacle
-        SampleStatus.OFF_MAP,  # -4
-        SampleStatus.OSCILLATION,  # -5
-        SampleStatus.COLLISION,  # -6 footprint
-        SampleStatus.COLLISION,  # -7 centre off the map
-    ],
-    dtype=np.int8,
-)
-"""The status of each rejecting code, indexed by -code."""
-
-_MAP_GRID_COLUMN = {"goal_front": 0, "alignment": 1, "path": 2, "goal": 3}
-"""Each map-grid critic's column in :func:`dwa_map_grid_costs`."""
+from dwatune.planners.dwa.critics.base import Batch, CriticLike
+from dwatune.types import F64, STATUS_NAMES, SampleStatus
 
 
 @dataclass(frozen=True, slots=True)
-class Grids:
-    """The four map-grid critics' grids as their last prepare() left them.
+class _Rejections:
+    """One critic's rejecting costs (ascending) with their statuses and reason indices."""
 
-    Critic c of (goal_front, alignment, path, goal) reads search ``rows[c]`` of ``searches``,
-    each searched only as far as the reads need; ``goal_front`` and ``goal`` are local-goal
-    grids, ``alignment`` and ``path`` path grids (often one search: same plan, same costmap).
-    """
-
-    searches: LazyGrids
-    rows: tuple[int, int, int, int]
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        """The costmap's shape the grids were prepared for."""
-        return self.searches.shape
-
-    @classmethod
-    def fresh(cls, shape: tuple[int, int]) -> Grids:
-        """Return the grids of critics never prepared: every cell DBL_MAX (no failure)."""
-        return cls(LazyGrids.complete([np.full(shape, DBL_MAX)]), (0, 0, 0, 0))
+    codes: F64
+    status: NDArray[np.int8]
+    reason: NDArray[np.int8]
+    own: tuple[int, int]
+    """Status and reason of any negative cost of a critic without a list (else -1, -1)."""
 
 
-@dataclass(frozen=True, slots=True)
-class Scales:
-    """Each critic's scale for one cycle, in :data:`CRITICS` order."""
+class Reasons:
+    """The rejection reasons of a list of critics: names, and each critic's lookup."""
 
-    oscillation: float
-    obstacle: float
-    goal_front: float
-    alignment: float
-    path: float
-    goal: float
-    twirling: float
+    def __init__(self, critics: Sequence[CriticLike]) -> None:
+        names = list(STATUS_NAMES)
+        tables = []
+        for critic in critics:
+            given = critic.rejections
+            listed = {} if given is None else dict(given)
+            for reason in (critic.name,) if given is None else listed.values():
+                if reason not in names:
+                    names.append(reason)
+            codes = np.array(sorted(listed), dtype=np.float64)
+            if np.any(codes >= 0.0):
+                msg = f"critic {critic.name!r} lists non-negative rejecting costs {codes}"
+                raise ValueError(msg)
+            index = np.array([names.index(listed[c]) for c in codes.tolist()], dtype=np.int8)
+            own = names.index(critic.name) if given is None else -1
+            own_status = own if own < len(STATUS_NAMES) else int(SampleStatus.RULE)
+            tables.append(_Rejections(codes, _status_of(index), index, (own_status, own)))
+        if len(names) > np.iinfo(np.int8).max:
+            msg = f"{len(names)} rejection reasons do not fit a SampleSet's int8 index"
+            raise ValueError(msg)
+        self.names = tuple(names)
+        self.tables = tuple(tables)
 
-    def as_array(self) -> F64:
-        """Return the scales as a (7,) array in critic order."""
-        return np.array([getattr(self, name) for name in CRITICS], dtype=np.float64)
+
+def _status_of(reason: NDArray[np.int8]) -> NDArray[np.int8]:
+    """The status of each reason index: its own below len(STATUS_NAMES), else RULE."""
+    return np.where(reason < len(STATUS_NAMES), reason, SampleStatus.RULE).astype(np.int8)
 
 
 @dataclass(frozen=True, slots=True)
 class Scored:
-    """Per-sample outcome: raw critic values (NaN where a critic did not run), totals, status."""
+    """Per-sample outcome: raw critic values (NaN where a critic did not run), totals, status,
+    and the reason index of each sample (its status unless a plugin critic rejected it)."""
 
     terms: F64
     total: F64
     status: NDArray[np.int8]
+    reason: NDArray[np.int8]
 
     def best(self) -> int:
         """Return the index of the first sample of the lowest total among the kept ones, or -1."""
@@ -109,60 +88,34 @@ class Scored:
 
 
 def score_samples(
-    params: DWAParams,
-    costmap: Costmap,
-    footprint: Footprint,
-    rollouts: Rollouts,
+    critics: Sequence[CriticLike],
+    scales: Sequence[float],
+    reasons: Reasons,
+    batch: Batch,
     status: NDArray[np.int8],
-    grids: Grids,
-    scales: Scales,
-    oscillation: OscillationCritic,
 ) -> Scored:
-    """Run the critics in order over the samples whose ``status`` is KEPT (with rollouts).
+    """Run ``critics`` in order, with this cycle's ``scales``, over the samples whose ``status``
+    is KEPT (with rollouts in ``batch``).
 
-    Returns the raw values, the totals (the rejecting code for a rejected sample, NaN for one
-    never scored) and the statuses after the critics.
+    Returns the raw values, the totals (the rejecting cost for a rejected sample, NaN for one
+    never scored), the statuses and the reasons after the critics.
     """
     n = status.shape[0]
     status = status.copy()
+    reason = status.copy()
     alive = status == SampleStatus.KEPT
-    terms = np.full((n, len(CRITICS)), np.nan)
+    terms = np.full((n, len(critics)), np.nan)
     total = np.where(alive, 0.0, np.nan)
-    fpd = params.forward_point_distance
-    map_grid: F64 | None = None
-    for c, name in enumerate(CRITICS):
-        scale = getattr(scales, name)
+    for c, critic in enumerate(critics):
+        scale = scales[c]
         if scale == 0.0 or not alive.any():
             continue
-        if name == "oscillation":
-            raw = oscillation.costs(rollouts.commands)
-        elif name == "obstacle":
-            raw = obstacle_costs(
-                costmap,
-                footprint,
-                rollouts,
-                alive,
-                params.scaling_speed,
-                params.max_vel_trans,
-                params.max_scaling_factor,
-                params.sum_scores,
-            )
-        elif name == "twirling":
-            raw = twirling_costs(rollouts.commands)
-        else:
-            if map_grid is None:
-                # the four map-grid critics in one walk, over the samples alive at the first
-                # of them (a superset of those alive at the others)
-                map_grid = dwa_map_grid_costs(
-                    costmap, grids.searches, grids.rows, rollouts, alive, fpd
-                )
-            raw = map_grid[:, _MAP_GRID_COLUMN[name]]
-        raw = np.where(alive, raw, np.nan)
+        raw = np.where(alive, critic.score(batch, alive), np.nan)
         terms[:, c] = raw
         rejected = raw < 0.0
         if rejected.any():
             codes = raw[rejected]
-            status[rejected] = _STATUS_OF_CODE[(-codes).astype(np.int64)]
+            _reject(reasons.tables[c], critic.name, codes, rejected, status, reason)
             total[rejected] = codes
             alive &= ~rejected
         # the original multiplies only non-zero costs; J += cost in critic order (a grid never
@@ -170,4 +123,27 @@ def score_samples(
         with np.errstate(over="ignore"):
             scaled = np.where(raw != 0.0, raw * scale, raw)
         np.add(total, scaled, out=total, where=alive)
-    return Scored(terms, total, status)
+    return Scored(terms, total, status, reason)
+
+
+def _reject(
+    table: _Rejections,
+    name: str,
+    codes: F64,
+    rejected: NDArray[np.bool_],
+    status: NDArray[np.int8],
+    reason: NDArray[np.int8],
+) -> None:
+    """Mark the ``rejected`` samples with the status and reason of their rejecting ``codes``."""
+    if table.own[1] >= 0:
+        status[rejected], reason[rejected] = table.own
+        return
+    if table.codes.size == 0:
+        msg = f"critic {name!r} lists no rejecting costs but rejected with {np.unique(codes)}"
+        raise ValueError(msg)
+    at = np.minimum(np.searchsorted(table.codes, codes), table.codes.size - 1)
+    if not np.array_equal(table.codes[at], codes):
+        msg = f"critic {name!r} rejected with costs it does not list: {np.unique(codes)}"
+        raise ValueError(msg)
+    status[rejected] = table.status[at]
+    reason[rejected] = table.reason[at]

@@ -16,6 +16,7 @@ rollout's end is usually its costliest pose, which raises the floor early).
 from __future__ import annotations
 
 import math
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,6 +32,7 @@ from dwatune.planners.dwa.critics._outline import (
     _sparse_table_kernel,
     _square_cells_kernel,
 )
+from dwatune.planners.dwa.critics.base import Batch, Critic
 from dwatune.planners.dwa.generator import F32, I64, Rollouts
 from dwatune.planners.footprint_cost import _footprint_cost_kernel, _world_to_cell_kernel
 from dwatune.types import F64, Costmap
@@ -240,3 +242,30 @@ def obstacle_costs(
         out,
     )
     return out
+
+
+class ObstacleCritic(Critic):
+    """ObstacleCostFunction with the cycle's footprint and the profile's scaling (occdist_scale).
+
+    A scale of 0 skips the critic, so occdist_scale = 0 switches the footprint check off, as in
+    the original.
+    """
+
+    name = "obstacle"
+    scale_param = "occdist_scale"
+    rejections = MappingProxyType({FOOTPRINT_COLLISION: "collision", CENTRE_OFF_MAP: "collision"})
+
+    def score(self, batch: Batch, alive: NDArray[np.bool_]) -> F64:
+        """Return :func:`obstacle_costs` of the alive samples."""
+        t = batch.tick
+        p = t.params
+        return obstacle_costs(
+            t.costmap,
+            t.footprint,
+            batch.rollouts,
+            alive,
+            p.scaling_speed,
+            p.max_vel_trans,
+            p.max_scaling_factor,
+            p.sum_scores,
+        )

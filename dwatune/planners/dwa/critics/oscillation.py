@@ -10,11 +10,15 @@ contradicts a set "only" flag costs -5. Positions are float32, as the original s
 
 from __future__ import annotations
 
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
+from dwatune.planners.dwa.critics.base import Batch, Critic, Tick
 from dwatune.planners.dwa.generator import F32
+from dwatune.planners.params import DWAParams
 from dwatune.types import F64
 
 REJECTED = -5.0
@@ -35,12 +39,16 @@ _FLAGS = (
 )
 
 
-class OscillationCritic:
-    """The oscillation flags and the position where the last "only" flag was set."""
+class OscillationCritic(Critic):
+    """The oscillation flags and the position where the last "only" flag was set (scale 1)."""
 
-    def __init__(self, reset_dist: float, reset_angle: float) -> None:
-        self.reset_dist = reset_dist
-        self.reset_angle = reset_angle
+    name = "oscillation"
+    rejections = MappingProxyType({REJECTED: "oscillation"})
+
+    def __init__(self, params: DWAParams) -> None:
+        super().__init__(params)
+        self.reset_dist = params.oscillation_reset_dist
+        self.reset_angle = params.oscillation_reset_angle
         self.flags: dict[str, bool] = dict.fromkeys(_FLAGS, False)
         self.prev_pos = np.zeros(3, dtype=np.float32)
 
@@ -51,6 +59,10 @@ class OscillationCritic:
     def restricted(self) -> bool:
         """Return whether any "only" flag is set."""
         return any(self.flags[k] for k in _FLAGS if k.endswith("_only"))
+
+    def score(self, batch: Batch, alive: NDArray[np.bool_]) -> F64:
+        """Return :meth:`costs` of the batch's commands."""
+        return self.costs(batch.rollouts.commands)
 
     def costs(self, commands: F32) -> F64:
         """Return -5 for each velocity (N, 3) a set "only" flag forbids, else 0."""
@@ -102,12 +114,17 @@ class OscillationCritic:
             if dx * dx + dy * dy > self.reset_dist * self.reset_dist or abs(dth) > self.reset_angle:
                 self.reset()
 
-    def state(self) -> dict[str, Any]:
+    def debrief(self, tick: Tick, command: F32) -> None:
+        """Update the flags with the chosen ``command`` from the cycle's pose."""
+        self.update(tick.pose, command, tick.params.min_vel_trans)
+
+    def get_state(self) -> dict[str, Any]:
         """Return the flags and the recorded position as JSON values."""
         return {"flags": dict(self.flags), "prev_pos": [float(v) for v in self.prev_pos]}
 
-    def restore(self, state: dict[str, Any]) -> None:
-        """Restore what :meth:`state` returned."""
+    def set_state(self, state: dict[str, Any] | None) -> None:
+        """Restore what :meth:`get_state` returned (None or missing keys: cleared, at 0)."""
+        state = state or {}
         flags = state.get("flags", {})
         self.flags = {k: bool(flags.get(k, False)) for k in _FLAGS}
         self.prev_pos = np.asarray(state.get("prev_pos", [0.0, 0.0, 0.0]), dtype=np.float32)
