@@ -58,100 +58,73 @@ def navfn_costs(costs: U8, allow_unknown: bool = True) -> U8:
 
 
 @kernel
-def _push(buf: I64, end: int, n: int, ns: int, pending: NDArray[np.bool_], cost: U8) -> int:
-    if 0 <= n < ns and not pending[n] and cost[n] < COST_OBS and end < PRIORITYBUFSIZE:
-        buf[end] = n
-        pending[n] = True
-        return end + 1
-    return end
-
-
-@kernel
-def _update(
-    n: int, nx: int, ns: int, cost: U8, pot: F32, pending: NDArray[np.bool_],
-    nxt: I64, nxt_end: int, over: I64, over_end: int, cur_t: np.float32,
-) -> tuple[int, int]:  # fmt: skip
-    """navfn's ``updateCell``; returns the new ends of the next and overflow blocks."""
-    left, right, up, down = pot[n - 1], pot[n + 1], pot[n - nx], pot[n + nx]
-    tc = left if left < right else right
-    ta = up if up < down else down
-    if cost[n] >= COST_OBS:
-        return nxt_end, over_end
-    hf = np.float32(cost[n])
-    dc = np.float32(tc - ta)
-    if dc < 0:
-        dc = np.float32(-dc)
-        ta = tc
-    if dc >= hf:
-        new = np.float32(ta + hf)
-    else:
-        # In double, as the C++ (its constants are doubles), however numpy promotes float32.
-        d = float(np.float32(dc / hf))
-        v = np.float32(-0.2301 * d * d + 0.5307 * d + 0.7040)
-        new = np.float32(ta + np.float32(hf * v))
-    if not new < pot[n]:
-        return nxt_end, over_end
-    le = np.float32(INVSQRT2 * float(cost[n - 1]))
-    re = np.float32(INVSQRT2 * float(cost[n + 1]))
-    ue = np.float32(INVSQRT2 * float(cost[n - nx]))
-    de = np.float32(INVSQRT2 * float(cost[n + nx]))
-    pot[n] = new
-    if new < cur_t:
-        if left > np.float32(new + le):
-            nxt_end = _push(nxt, nxt_end, n - 1, ns, pending, cost)
-        if right > np.float32(new + re):
-            nxt_end = _push(nxt, nxt_end, n + 1, ns, pending, cost)
-        if up > np.float32(new + ue):
-            nxt_end = _push(nxt, nxt_end, n - nx, ns, pending, cost)
-        if down > np.float32(new + de):
-            nxt_end = _push(nxt, nxt_end, n + nx, ns, pending, cost)
-    else:
-        if left > np.float32(new + le):
-            over_end = _push(over, over_end, n - 1, ns, pending, cost)
-        if right > np.float32(new + re):
-            over_end = _push(over, over_end, n + 1, ns, pending, cost)
-        if up > np.float32(new + ue):
-            over_end = _push(over, over_end, n - nx, ns, pending, cost)
-        if down > np.float32(new + de):
-            over_end = _push(over, over_end, n + nx, ns, pending, cost)
-    return nxt_end, over_end
-
-
-@kernel
 def _potential_kernel(cost: U8, nx: int, ny: int, source: int, target: int, pot: F32) -> bool:
     """navfn's ``setupNavFn`` and ``propNavFnDijkstra(cycles, atStart=true)`` from ``source``;
-    True if the cycles did not run out."""
+    True if the cycles did not run out.
+
+    One flat loop (navfn's ``updateCell`` and ``push`` written in place): calls into helper
+    kernels that take arrays cost reference counting on every cell."""
     ns = nx * ny
     pot[:] = np.float32(POT_HIGH)
     pending = np.zeros(ns, np.bool_)
-    cur = np.empty(PRIORITYBUFSIZE, np.int64)
-    nxt = np.empty(PRIORITYBUFSIZE, np.int64)
-    over = np.empty(PRIORITYBUFSIZE, np.int64)
-    cur_end, nxt_end, over_end = 0, 0, 0
+    # Rows of ``blocks``: the current, next and overflow priority blocks, swapped by index.
+    blocks = np.empty((3, PRIORITYBUFSIZE), np.int64)
+    ends = np.zeros(3, np.int64)
+    cur, nxt, over = 0, 1, 2
     cur_t = np.float32(COST_OBS)
     pri_inc = np.float32(2 * COST_NEUTRAL)
     pot[source] = 0.0
-    cur_end = _push(cur, cur_end, source + 1, ns, pending, cost)
-    cur_end = _push(cur, cur_end, source - 1, ns, pending, cost)
-    cur_end = _push(cur, cur_end, source - nx, ns, pending, cost)
-    cur_end = _push(cur, cur_end, source + nx, ns, pending, cost)
+    for m in (source + 1, source - 1, source - nx, source + nx):
+        if 0 <= m < ns and not pending[m] and cost[m] < COST_OBS:
+            blocks[cur, ends[cur]] = m
+            ends[cur] += 1
+            pending[m] = True
     cycles = max(nx * ny // 20, nx + ny)
     cycle = 0
     while cycle < cycles:
-        if cur_end == 0 and nxt_end == 0:
+        if ends[cur] == 0 and ends[nxt] == 0:
             break
-        for i in range(cur_end):
-            pending[cur[i]] = False
-        for i in range(cur_end):
-            nxt_end, over_end = _update(
-                cur[i], nx, ns, cost, pot, pending, nxt, nxt_end, over, over_end, cur_t
-            )
+        for i in range(ends[cur]):
+            pending[blocks[cur, i]] = False
+        for i in range(ends[cur]):
+            n = blocks[cur, i]
+            left, right, up, down = pot[n - 1], pot[n + 1], pot[n - nx], pot[n + nx]
+            tc = left if left < right else right
+            ta = up if up < down else down
+            if cost[n] >= COST_OBS:
+                continue
+            hf = np.float32(cost[n])
+            dc = np.float32(tc - ta)
+            if dc < 0:
+                dc = np.float32(-dc)
+                ta = tc
+            if dc >= hf:
+                new = np.float32(ta + hf)
+            else:
+                # In double, as the C++ (its constants are doubles), however numpy promotes.
+                d = float(np.float32(dc / hf))
+                v = np.float32(-0.2301 * d * d + 0.5307 * d + 0.7040)
+                new = np.float32(ta + np.float32(hf * v))
+            if not new < pot[n]:
+                continue
+            pot[n] = new
+            to = nxt if new < cur_t else over
+            for m in (n - 1, n + 1, n - nx, n + nx):
+                if pot[m] > np.float32(new + np.float32(INVSQRT2 * float(cost[m]))) and (
+                    0 <= m < ns
+                    and not pending[m]
+                    and cost[m] < COST_OBS
+                    and ends[to] < PRIORITYBUFSIZE
+                ):
+                    blocks[to, ends[to]] = m
+                    ends[to] += 1
+                    pending[m] = True
         cur, nxt = nxt, cur
-        cur_end, nxt_end = nxt_end, 0
-        if cur_end == 0:
+        ends[nxt] = 0
+        if ends[cur] == 0:
             cur_t = np.float32(cur_t + pri_inc)
             cur, over = over, cur
-            cur_end, over_end = over_end, 0
+            ends[over] = 0
         cycle += 1
         if pot[target] < POT_HIGH:
             break
