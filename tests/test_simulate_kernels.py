@@ -1,4 +1,4 @@
-"""The simulator's numba kernels against their plain references: navfn and ray casting."""
+"""The simulator's numba kernels against their plain references: navfn, ray casting, the base."""
 
 from __future__ import annotations
 
@@ -9,8 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from dwatune.geometry import compose
 from dwatune.simulate.navfn import descend, navfn_costs, potential
 from dwatune.simulate.raycast import cast_grid
+from dwatune.simulate.robot import Base, BaseSpec
 from tests.reference import simulate as ref
 
 pytestmark = pytest.mark.kernels
@@ -119,3 +121,26 @@ def test_cast_grid_rejects_bad_input() -> None:
         cast_grid(np.zeros((2, 2), bool), 0.1, np.array([0.0, 0.0]), np.zeros(1), 1.0)
     with pytest.raises(ValueError, match="resolution"):
         cast_grid(np.zeros((2, 2), bool), 0.0, np.zeros(3), np.zeros(1), 1.0)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_base_advance_matches_reference(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    acc = rng.uniform(0.5, 5.0, 3)
+    tau = float(rng.choice([0.0, 0.05, 0.3]))
+    spec = BaseSpec("holonomic", (acc[0], acc[1], acc[2]), 0.005, 0.0, tau)
+    start = rng.uniform(-3.0, 3.0, 3)
+    base = Base(spec, start, np.random.default_rng(0))
+    pose, vel = start.copy(), np.zeros(3)
+    for _ in range(5):
+        cmd = rng.uniform(-1.5, 1.5, 3)
+        steps = int(rng.integers(1, 40))
+        base.command(cmd)
+        got = base.advance(steps)
+        want, vel = ref.base_steps(pose, vel, cmd, acc, 0.005, tau, steps)
+        pose = want[-1]
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(base.velocity, vel, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(base.measured, vel, rtol=0, atol=1e-12)
+    # Exact odometry: the odom pose is the true motion seen from the start.
+    np.testing.assert_allclose(compose(start, base.odom), base.pose, atol=1e-9)

@@ -24,6 +24,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
+from dwatune._jit import kernel
 from dwatune.geometry import FloatArray, compose, inverse
 
 Kinematics = Literal["holonomic", "differential"]
@@ -44,6 +45,31 @@ def integrate(pose: ArrayLike, twist: ArrayLike, dt: float) -> FloatArray:
     """``pose`` after ``dt`` seconds of the body ``twist``: one step of the composition
     ``pose * (twist dt)``, as the sample base integrates."""
     return compose(pose, np.asarray(twist) * dt)
+
+
+@kernel
+def _advance_kernel(
+    pose: FloatArray, odom: FloatArray, velocity: FloatArray, cmd: FloatArray,
+    acceleration: FloatArray, dt: float, time_constant: float, out: FloatArray,
+) -> None:  # fmt: skip
+    """``out.shape[0]`` steps of :meth:`Base.step` without odometry noise; ``pose``, ``odom``
+    and ``velocity`` are updated in place, ``out`` gets the pose after each step."""
+    gain = 1.0 - math.exp(-dt / time_constant) if time_constant > 0.0 else 1.0
+    for k in range(out.shape[0]):
+        for i in range(3):
+            target = cmd[i]
+            if time_constant > 0.0:
+                target = velocity[i] + (target - velocity[i]) * gain
+            step = acceleration[i] * dt
+            velocity[i] = velocity[i] + min(max(target - velocity[i], -step), step)
+        for p in (pose, odom):
+            c, s = math.cos(p[2]), math.sin(p[2])
+            bx, by, bw = velocity[0] * dt, velocity[1] * dt, velocity[2] * dt
+            x = p[0] + c * bx - s * by
+            y = p[1] + s * bx + c * by
+            p[2] = (p[2] + bw + math.pi) % (2.0 * math.pi) - math.pi
+            p[0], p[1] = x, y
+        out[k] = pose
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,6 +125,30 @@ class Base:
         self.measured = measured
         self.odom = integrate(self.odom, measured, dt)
         self.time_s += dt
+
+    def advance(self, steps: int) -> FloatArray:
+        """Advance ``steps`` integration steps; the true pose (steps, 3) after each.
+
+        Without odometry noise or command delay one kernel call does them all."""
+        spec = self.spec
+        if spec.odometry_noise > 0.0 or spec.command_delay > 0.0:
+            poses = np.empty((steps, 3))
+            for k in range(steps):
+                self.step()
+                poses[k] = self.pose
+            return poses
+        while self._queue:
+            self._cmd = self._queue.popleft()[1]
+        poses = np.empty((steps, 3))
+        _advance_kernel(
+            self.pose, self.odom, self.velocity, self._cmd,
+            np.asarray(spec.acceleration, dtype=np.float64), spec.step_s, spec.time_constant,
+            poses,
+        )  # fmt: skip
+        self.measured = self.velocity.copy()
+        for _ in range(steps):
+            self.time_s += spec.step_s
+        return poses
 
     @property
     def map_to_odom(self) -> FloatArray:

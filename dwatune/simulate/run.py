@@ -242,7 +242,7 @@ def _drive(
     rotate_left = 0.0
     last_yaw = base.pose[2]
     min_clear, path_len = math.inf, 0.0
-    poses: list[F64] = []
+    poses: list[F64] = []  # the true poses (n, 3) stepped since the last control tick
     k = 0
     while True:
         t_ns = k * step_ns
@@ -253,7 +253,7 @@ def _drive(
             loop.timings["scan"] += time.perf_counter() - t0
         if k % per_tick == 0:
             if poses:
-                clear = distance.along(body, loop.world.to_grid(np.asarray(poses)))
+                clear = distance.along(body, loop.world.to_grid(np.concatenate(poses)))
                 min_clear = min(min_clear, clear)
                 poses.clear()
                 if clear == 0.0:
@@ -321,11 +321,13 @@ def _drive(
             last_yaw = base.pose[2]
             base.command(cmd)
             _record(trace, t, base, cmd, label)
+        # Up to the next scan or control tick in one call.
+        steps = min(per_scan - k % per_scan, per_tick - k % per_tick)
         before = base.pose[:2].copy()
-        base.step()
-        path_len += math.hypot(*(base.pose[:2] - before))
-        poses.append(base.pose.copy())
-        k += 1
+        stepped = base.advance(steps)
+        path_len += float(np.sum(np.hypot(*np.diff(stepped[:, :2], axis=0, prepend=[before]).T)))
+        poses.append(stepped)
+        k += steps
     dt = 1.0 / loop.profile.controller_frequency
     acc, jerk, acc_w, jerk_w = smoothness(np.asarray(trace.velocity), dt)
     time_s = trace.time_s[-1] if trace.time_s else 0.0

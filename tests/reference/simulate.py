@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from dwatune.geometry import compose
 from dwatune.simulate.navfn import COST_NEUTRAL, COST_OBS, INVSQRT2, POT_HIGH, PRIORITYBUFSIZE
 
 
@@ -119,7 +120,29 @@ def cast(
                     continue
                 t1, t2 = (c * res - p) / d, ((c + 1) * res - p) / d
                 lo, hi = max(lo, min(t1, t2)), min(hi, max(t1, t2))
-            if ok and lo <= hi:
+            # A hit at distance 0 only from inside the (half-open) cell, not from its edge.
+            inside = i * res <= pose[0] < (i + 1) * res and j * res <= pose[1] < (j + 1) * res
+            if ok and lo <= hi and (lo > 0.0 or inside):
                 best = min(best, lo)
         out.append(best)
     return np.asarray(out)
+
+
+def base_steps(
+    pose: np.ndarray, velocity: np.ndarray, cmd: np.ndarray, acceleration: np.ndarray,
+    dt: float, time_constant: float, steps: int,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The base's integration without noise, one step at a time: the velocity ramps toward
+    the command (first-order lag first when ``time_constant`` > 0), the pose composes the
+    step's motion. Returns the poses after each step and the final velocity."""
+    v = np.array(velocity, dtype=np.float64)
+    p = np.array(pose, dtype=np.float64)
+    out = []
+    for _ in range(steps):
+        target = np.array(cmd, dtype=np.float64)
+        if time_constant > 0.0:
+            target = v + (target - v) * (1.0 - math.exp(-dt / time_constant))
+        v = v + np.clip(target - v, -acceleration * dt, acceleration * dt)
+        p = compose(p, v * dt)
+        out.append(p)
+    return np.asarray(out), v
