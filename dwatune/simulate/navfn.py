@@ -198,10 +198,12 @@ def make_plan(
     goal: F64,
     allow_unknown: bool = True,
     shown: tuple[F64, F64] | None = None,
+    costs: U8 | None = None,
 ) -> F64:
     """navfn's plan (K, 3) from ``start`` to ``goal`` (``[x, y, yaw]`` in ``costmap``'s frame)
     on the inflated ``costmap``. Raises NoPathError, naming the reason and the start and goal
-    (as ``shown``, e.g. in another frame, when given)."""
+    (as ``shown``, e.g. in another frame, when given). ``costs``, when given, is
+    ``navfn_costs(costmap.data, allow_unknown)`` computed once for many plans."""
     show_start, show_goal = (start, goal) if shown is None else shown
     s = _cell(costmap, float(start[0]), float(start[1]))
     g = _cell(costmap, float(goal[0]), float(goal[1]))
@@ -209,9 +211,13 @@ def make_plan(
         which, p = ("start", show_start) if s is None else ("goal", show_goal)
         msg = f"the {which} ({p[0]:g}, {p[1]:g}) is off the global costmap"
         raise NoPathError(msg)
-    data = costmap.data.copy()
-    data[s[1], s[0]] = 0  # clearRobotCell
-    cost = navfn_costs(data, allow_unknown)
+    if costs is None:
+        costs = navfn_costs(costmap.data, allow_unknown)
+    cost = costs.copy()
+    # clearRobotCell: the robot's cell as a free cell (the outer ring stays an obstacle).
+    ny, nx = cost.shape
+    if 0 < s[0] < nx - 1 and 0 < s[1] < ny - 1:
+        cost[s[1], s[0]] = COST_NEUTRAL
     pot = potential(cost, s, g)
     if not pot[g[1], g[0]] < POT_HIGH:
         msg = f"no path from ({show_start[0]:g}, {show_start[1]:g}) to the goal"
