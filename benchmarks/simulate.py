@@ -8,7 +8,8 @@ simulated seconds (the run stops earlier if it ends), best and median of ``--rep
 with the benchmark's ``move_base_params.yaml`` (navfn replanned at 20 Hz) and with move_base's
 default ``planner_frequency`` of 0 (a plan at the start and on failures). The first run of
 each is a warm-up that compiles the kernels. The aim: at least 50 times real time on one
-core. Run::
+core. First, navfn alone: one plan from the world's start to its goal (median, p90 and worst of
+``--plans``) against the plain reference of its potential (tests/reference/simulate.py). Run::
 
     .venv/bin/python benchmarks/simulate.py [--world 0] [--seconds 20] [--repeat 3]
 """
@@ -18,15 +19,21 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import time
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parent)]
 
-from dwatune.simulate.run import run_simulation  # noqa: E402
-from dwatune.simulate.world import load_map  # noqa: E402
+from dwatune.planners.base import load_planner  # noqa: E402
+from dwatune.profiles import resolve_profile  # noqa: E402
+from dwatune.simulate.navfn import make_plan, navfn_costs  # noqa: E402
+from dwatune.simulate.run import global_costmap, run_simulation  # noqa: E402
+from dwatune.simulate.world import OccupancyMap, load_map  # noqa: E402
+from tests.reference import simulate as ref  # noqa: E402
 
 BARN = Path("/work/shared/benchmarks/barn")
 PARTS = ("scan", "costmap", "planning", "global_planner")
@@ -39,6 +46,7 @@ def main() -> None:
     parser.add_argument("--planner", default="dwa")
     parser.add_argument("--seconds", type=float, default=20.0)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--plans", type=int, default=30)
     args = parser.parse_args()
     scenarios = yaml.safe_load((args.barn / "scenarios.yaml").read_text())["worlds"]
     sc = scenarios[args.world]
@@ -50,6 +58,7 @@ def main() -> None:
         "BARN move_base (planner_frequency 20)": [*common, params / "move_base_params.yaml"],
         "move_base defaults (planner_frequency 0)": common,
     }
+    navfn_figures(world, sc, [*common, jackal], args.plans)
     print(f"{sc['name']}, {args.planner}, {args.seconds:g} simulated s, best of {args.repeat}")
     sets = (
         ["DWAPlannerROS.max_vel_y=0", "DWAPlannerROS.min_vel_y=0"] if args.planner == "dwa" else []
@@ -75,6 +84,34 @@ def main() -> None:
         parts = ", ".join(f"{p} {100 * share[p]:.0f}%" for p in PARTS)
         rest = 100 * (1.0 - sum(share.values()))
         print(f"  time shares (best run): {parts}, the rest {rest:.0f}%")
+
+
+def navfn_figures(
+    world: OccupancyMap, sc: dict[str, list[float]], files: list[Path], n: int
+) -> None:
+    """Print one navfn plan's wall time on ``world`` against the reference potential's."""
+    prof = resolve_profile(load_planner("dwa").Params, files, [])
+    gcm = global_costmap(world, prof)
+    costs = navfn_costs(gcm.data)
+    start = world.to_grid(np.asarray(sc["start"], dtype=np.float64))
+    goal = world.to_grid(np.array([*sc["goal"][:2], 0.0]))
+    make_plan(gcm, start, goal, costs=costs)  # warm-up
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        make_plan(gcm, start, goal, costs=costs)
+        times.append(1e3 * (time.perf_counter() - t0))
+    s, g = gcm.world_to_cell(*start[:2]), gcm.world_to_cell(*goal[:2])
+    assert s is not None
+    assert g is not None
+    t0 = time.perf_counter()
+    ref.navfn_potential(costs, s, g)
+    reference = 1e3 * (time.perf_counter() - t0)
+    times.sort()
+    median, p90 = statistics.median(times), times[int(0.9 * (len(times) - 1))]
+    print(f"navfn on {gcm.data.shape[1]} x {gcm.data.shape[0]} cells, {n} plans (ms):")
+    print(f"  median {median:.2f}, p90 {p90:.2f}, worst {times[-1]:.2f};")
+    print(f"  reference potential {reference:.0f} ms ({reference / median:.0f} x the median)\n")
 
 
 if __name__ == "__main__":
