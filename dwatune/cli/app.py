@@ -13,6 +13,7 @@ import typer
 
 from dwatune import __version__
 from dwatune.cli import (
+    bench,
     info,
     make_sample,
     planners,
@@ -45,6 +46,7 @@ app.add_typer(profile.app, name="profile")
 app.command("tick", cls=Command)(tick.command)
 app.command("plot-window", cls=Command)(plot_window.command)
 app.command("simulate", cls=Command)(simulate.command)
+app.add_typer(bench.app, name="bench")
 app.command("sweep", cls=Command)(sweep.command)
 app.command("sweep-report", cls=Command)(sweep.report_command)
 app.command("plot-sweep", cls=Command)(sweep.plot_command)

@@ -184,13 +184,16 @@ def run_simulation(
     timeout_s: float = 100.0,
     recovery: bool = True,
     reference_length_m: float | None = None,
+    goal_radius_m: float | None = None,
 ) -> SimulationResult:
     """Drive ``planner_name`` with ``profile`` files (and ``--set`` overrides) from ``start``
     ``[x, y, yaw]`` to ``goal`` ``[x, y]`` or ``[x, y, yaw]`` (map frame) in ``world``.
 
     Without a goal yaw the goal faces along the plan's last leg. ``recovery`` False turns
-    every recovery off. Raises PlacementError for a start or goal off the map or in an
-    obstacle, NoPathError when the global planner finds no path, before any step.
+    every recovery off. With ``goal_radius_m`` the run also succeeds once the true pose is that
+    close to the goal at a control tick (BARN's rule). Raises PlacementError for a start or
+    goal off the map or in an obstacle, NoPathError when the global planner finds no path,
+    before any step.
     """
     cls = load_planner(planner_name)
     prof = resolve_profile(cls.Params, list(profile), list(sets))
@@ -214,12 +217,12 @@ def run_simulation(
         Base(config.base, start_pose, np.random.default_rng(config.seed)),
         LocalCostmap(cp, prof.footprint), plan, costs,
     )  # fmt: skip
-    return _drive(loop, gcm, goal_pose, body, timeout_s, recovery, reference, plan)
+    return _drive(loop, gcm, goal_pose, body, timeout_s, recovery, reference, plan, goal_radius_m)
 
 
 def _drive(
     loop: Loop, gcm: Costmap, goal: F64, body: Footprint, timeout_s: float, recovery: bool,
-    reference: float, first_plan: F64,
+    reference: float, first_plan: F64, goal_radius_m: float | None,
 ) -> SimulationResult:  # fmt: skip
     wall = time.perf_counter()
     cfg, base = loop.config, loop.base
@@ -263,6 +266,13 @@ def _drive(
                 if clear == 0.0:
                     status, reason = "collided", "the footprint overlaps an occupied map cell"
                     break
+            if (
+                goal_radius_m is not None
+                and math.hypot(*(base.pose[:2] - goal[:2])) <= goal_radius_m
+            ):
+                status, reason = "succeeded", f"within {goal_radius_m:g} m of the goal"
+                _record(trace, t, base, np.zeros(3), "goal_radius")
+                break
             if t >= timeout_s:
                 break
             if per_plan and k % per_plan == 0 and k > 0:
