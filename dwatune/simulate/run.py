@@ -41,7 +41,7 @@ from dwatune.profiles import Profile, resolve_profile
 from dwatune.replay.clearance import ObstacleDistance
 from dwatune.simulate.config import SimConfig, sim_config
 from dwatune.simulate.metrics import Outcome, barn_score, smoothness
-from dwatune.simulate.navfn import make_plan, plan_length
+from dwatune.simulate.navfn import U8, make_plan, navfn_costs, plan_length
 from dwatune.simulate.raycast import cast_grid
 from dwatune.simulate.robot import Base
 from dwatune.simulate.world import OccupancyMap
@@ -90,6 +90,7 @@ class Loop:
     base: Base
     local: LocalCostmap
     plan: F64
+    navfn: U8  # navfn's costs of the global costmap, computed once
     plan_id: int = 0
     scan: Scan | None = None
     timings: dict[str, float] = field(
@@ -166,8 +167,10 @@ def check_placement(world: OccupancyMap, footprint: Footprint, start: F64, goal:
         raise PlacementError(msg)
 
 
-def _plan(world: OccupancyMap, gcm: Costmap, pose: F64, goal: F64) -> F64:
-    grid_plan = make_plan(gcm, world.to_grid(pose), world.to_grid(goal), shown=(pose, goal))
+def _plan(world: OccupancyMap, gcm: Costmap, costs: U8, pose: F64, goal: F64) -> F64:
+    grid_plan = make_plan(
+        gcm, world.to_grid(pose), world.to_grid(goal), shown=(pose, goal), costs=costs
+    )
     return np.asarray(world.from_grid(grid_plan))
 
 
@@ -181,13 +184,16 @@ def run_simulation(
     timeout_s: float = 100.0,
     recovery: bool = True,
     reference_length_m: float | None = None,
+    goal_radius_m: float | None = None,
 ) -> SimulationResult:
     """Drive ``planner_name`` with ``profile`` files (and ``--set`` overrides) from ``start``
     ``[x, y, yaw]`` to ``goal`` ``[x, y]`` or ``[x, y, yaw]`` (map frame) in ``world``.
 
     Without a goal yaw the goal faces along the plan's last leg. ``recovery`` False turns
-    every recovery off. Raises PlacementError for a start or goal off the map or in an
-    obstacle, NoPathError when the global planner finds no path, before any step.
+    every recovery off. With ``goal_radius_m`` the run also succeeds once the true pose is that
+    close to the goal at a control tick (BARN's rule). Raises PlacementError for a start or
+    goal off the map or in an obstacle, NoPathError when the global planner finds no path,
+    before any step.
     """
     cls = load_planner(planner_name)
     prof = resolve_profile(cls.Params, list(profile), list(sets))
@@ -200,7 +206,8 @@ def run_simulation(
     body = Footprint.build(cp.footprint, cp.robot_radius, 0.0)
     check_placement(world, body, start_pose, goal_pose)
     gcm = global_costmap(world, prof)
-    plan = _plan(world, gcm, start_pose, goal_pose)
+    costs = navfn_costs(gcm.data)
+    plan = _plan(world, gcm, costs, start_pose, goal_pose)
     if g.shape[0] < 3 and plan.shape[0] >= 3:
         last = plan[-1, :2] - plan[-3, :2]
         goal_pose[2] = plan[-1, 2] = math.atan2(last[1], last[0])
@@ -208,14 +215,14 @@ def run_simulation(
     loop = Loop(
         world, prof, config, build_planner(cls, prof.config()),
         Base(config.base, start_pose, np.random.default_rng(config.seed)),
-        LocalCostmap(cp, prof.footprint), plan,
+        LocalCostmap(cp, prof.footprint), plan, costs,
     )  # fmt: skip
-    return _drive(loop, gcm, goal_pose, body, timeout_s, recovery, reference, plan)
+    return _drive(loop, gcm, goal_pose, body, timeout_s, recovery, reference, plan, goal_radius_m)
 
 
 def _drive(
     loop: Loop, gcm: Costmap, goal: F64, body: Footprint, timeout_s: float, recovery: bool,
-    reference: float, first_plan: F64,
+    reference: float, first_plan: F64, goal_radius_m: float | None,
 ) -> SimulationResult:  # fmt: skip
     wall = time.perf_counter()
     cfg, base = loop.config, loop.base
@@ -242,7 +249,7 @@ def _drive(
     rotate_left = 0.0
     last_yaw = base.pose[2]
     min_clear, path_len = math.inf, 0.0
-    poses: list[F64] = []
+    poses: list[F64] = []  # the true poses (n, 3) stepped since the last control tick
     k = 0
     while True:
         t_ns = k * step_ns
@@ -253,12 +260,19 @@ def _drive(
             loop.timings["scan"] += time.perf_counter() - t0
         if k % per_tick == 0:
             if poses:
-                clear = distance.along(body, loop.world.to_grid(np.asarray(poses)))
+                clear = distance.along(body, loop.world.to_grid(np.concatenate(poses)))
                 min_clear = min(min_clear, clear)
                 poses.clear()
                 if clear == 0.0:
                     status, reason = "collided", "the footprint overlaps an occupied map cell"
                     break
+            if (
+                goal_radius_m is not None
+                and math.hypot(*(base.pose[:2] - goal[:2])) <= goal_radius_m
+            ):
+                status, reason = "succeeded", f"within {goal_radius_m:g} m of the goal"
+                _record(trace, t, base, np.zeros(3), "goal_radius")
+                break
             if t >= timeout_s:
                 break
             if per_plan and k % per_plan == 0 and k > 0:
@@ -321,11 +335,13 @@ def _drive(
             last_yaw = base.pose[2]
             base.command(cmd)
             _record(trace, t, base, cmd, label)
+        # Up to the next scan or control tick in one call.
+        steps = min(per_scan - k % per_scan, per_tick - k % per_tick)
         before = base.pose[:2].copy()
-        base.step()
-        path_len += math.hypot(*(base.pose[:2] - before))
-        poses.append(base.pose.copy())
-        k += 1
+        stepped = base.advance(steps)
+        path_len += float(np.sum(np.hypot(*np.diff(stepped[:, :2], axis=0, prepend=[before]).T)))
+        poses.append(stepped)
+        k += steps
     dt = 1.0 / loop.profile.controller_frequency
     acc, jerk, acc_w, jerk_w = smoothness(np.asarray(trace.velocity), dt)
     time_s = trace.time_s[-1] if trace.time_s else 0.0
@@ -342,7 +358,7 @@ def _replan(loop: Loop, gcm: Costmap, goal: F64) -> None:
     failure keeps the previous plan."""
     t0 = time.perf_counter()
     try:
-        plan = _plan(loop.world, gcm, loop.base.pose, goal)
+        plan = _plan(loop.world, gcm, loop.navfn, loop.base.pose, goal)
     except DwatuneError:
         return
     finally:
