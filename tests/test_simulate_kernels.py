@@ -86,9 +86,11 @@ def scenes(draw: st.DrawFn) -> tuple[np.ndarray, float, np.ndarray, np.ndarray, 
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     occ = rng.random((rows, cols)) < draw(st.floats(0.0, 0.4))
     res = draw(st.sampled_from([0.05, 0.1, 0.37]))
-    margin = 2.0 * res
-    x = draw(st.floats(-margin, cols * res + margin))
-    y = draw(st.floats(-margin, rows * res + margin))
+    # Poses off the cell edges: on an edge, which cell a ray starts in is a floating-point tie
+    # the two implementations may break differently (test_cast_grid_walls covers edges).
+    inside = st.floats(0.02, 0.98)
+    x = (draw(st.integers(-2, cols + 1)) + draw(inside)) * res
+    y = (draw(st.integers(-2, rows + 1)) + draw(inside)) * res
     yaw = draw(st.floats(-math.pi, math.pi))
     angles = np.asarray(draw(st.lists(st.floats(-math.pi, math.pi), min_size=1, max_size=12)))
     return occ, res, np.array([x, y, yaw]), angles, draw(st.floats(0.0, 3.0))
@@ -144,3 +146,12 @@ def test_base_advance_matches_reference(seed: int) -> None:
         np.testing.assert_allclose(base.measured, vel, rtol=0, atol=1e-12)
     # Exact odometry: the odom pose is the true motion seen from the start.
     np.testing.assert_allclose(compose(start, base.odom), base.pose, atol=1e-9)
+
+
+def test_cast_grid_on_the_far_edge() -> None:
+    # A pose exactly on the grid's far edge sees nothing when it looks out, the border cell
+    # when it looks in (the floor lands one cell outside the grid there).
+    occ = np.ones((1, 5), dtype=bool)
+    r = cast_grid(occ, 0.1, np.array([0.5, 0.05, 0.0]), np.array([0.0, math.pi]), 1.0)
+    assert r[0] == math.inf
+    assert r[1] == pytest.approx(0.0)

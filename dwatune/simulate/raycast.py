@@ -68,8 +68,25 @@ def _cast_kernel(
         if t0 > t1:
             continue
         px, py = x + t0 * dx, y + t0 * dy
-        i = min(max(math.floor(px / res), 0), cols - 1)
-        j = min(max(math.floor(py / res), 0), rows - 1)
+        # On the grid's edge the floor can land one cell outside: that is the border cell
+        # when the ray comes in, and no cell at all when it leaves.
+        i, j = math.floor(px / res), math.floor(py / res)
+        if i >= cols:
+            if dx >= 0.0:
+                continue
+            i = cols - 1
+        elif i < 0:
+            if dx <= 0.0:
+                continue
+            i = 0
+        if j >= rows:
+            if dy >= 0.0:
+                continue
+            j = rows - 1
+        elif j < 0:
+            if dy <= 0.0:
+                continue
+            j = 0
         step_i = 1 if dx > 0.0 else -1
         step_j = 1 if dy > 0.0 else -1
         # t at which the ray crosses the next vertical / horizontal cell boundary.
