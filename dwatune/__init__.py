@@ -1,13 +1,10 @@
 """dwatune: offline tuning of mobile-robot local planners on ROS recordings."""
 
-from importlib.metadata import PackageNotFoundError, version
-
 from dwatune.errors import DwatuneError, PlannerError, ProfileError, RecordingError, TransformError
 
-try:
-    __version__ = version("dwatune")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0.0.0"
+# The one place the version is written (pyproject.toml reads it): no importlib.metadata at
+# start-up, which costs about 0.1 s.
+__version__ = "0.1.0"
 
 __all__ = [
     "DwatuneError",

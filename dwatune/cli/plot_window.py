@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
-import numpy as np
 import typer
 
 from dwatune.cli import _options as o
 from dwatune.cli._common import stdout, user_errors
 from dwatune.cli.tick import PlannerOpt, ProfileOpt
 from dwatune.errors import UsageError
-from dwatune.types import F64
+
+if TYPE_CHECKING:
+    from dwatune.types import F64
 
 FIGURES = (".png", ".svg", ".pdf")
 
@@ -271,6 +272,8 @@ def _synthetic(
     origin: str | None,
     plan_to: str | None,
 ) -> list[Any]:
+    import numpy as np
+
     from dwatune.plots.window import synthetic_tick
 
     vel: F64 = np.array(_numbers("--velocity", velocity, 3, "VX,VY,OMEGA (m/s, m/s, rad/s)"))
