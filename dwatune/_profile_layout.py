@@ -198,7 +198,7 @@ class Walker:
 
     def _ignore(self, key: str) -> None:
         if self._layer.override:
-            msg = f"--set {self._layer.label!r}: {key} is not read by {self.ns}, the local costmap"
+            msg = f"{self._layer.where(key)}: {key} is not read by {self.ns}, the local costmap"
             msg += f" or move_base's controller_frequency{self._hint(key)}"
             raise ProfileError(msg)
         self.ignored.append((self._layer.label, key))

@@ -40,7 +40,7 @@ class Layer:
     def where(self, key: str) -> str:
         """How an error names ``key`` of this layer: ``file.yaml: key`` or ``--set 'k=v'``."""
         if self.override:
-            return f"--set {self.label!r}"
+            return f"{self.source} {self.label!r}"
         return f"{self.label or self.source}: {key}"
 
 
@@ -102,10 +102,20 @@ def parse_set(text: str) -> Layer:
     if isinstance(value, Mapping) or value is None:
         msg = f"--set {text!r}: VALUE must be a number, a bool, a string or a list"
         raise ProfileError(msg)
+    return override(key, value, text, "--set")
+
+
+def override(key: str, value: Any, label: str, source: str) -> Layer:
+    """An override layer setting dotted ``key`` (checked as names) to ``value``; messages name
+    it as ``source 'label'``."""
+    parts = key.split(".")
+    if not all(_NAME.fullmatch(p) for p in parts):
+        msg = f"{source} {label!r}: KEY must be dot-separated parameter names"
+        raise ProfileError(msg)
     doc: Any = value
     for part in reversed(parts):
         doc = {part: doc}
-    return Layer("--set", doc, override=True, label=text)
+    return Layer(source, doc, override=True, label=label)
 
 
 def kinds(cls: type) -> dict[str, Any]:

@@ -13,12 +13,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 from dwatune._profile_layout import CF, Assignment, Walker, context, pick
-from dwatune._profile_values import Layer, clamp, fmt_range, mapping, parse_set, read_file
+from dwatune._profile_values import (
+    Layer,
+    clamp,
+    fmt_range,
+    mapping,
+    override,
+    parse_set,
+    read_file,
+)
 from dwatune.costmap.params import CostmapParams
 from dwatune.errors import PlannerError, ProfileError
 from dwatune.footprint import Footprint
@@ -78,7 +86,8 @@ class Profile(Generic[P]):
     """A resolved profile: the planner's parameters, the local costmap's, the padded footprint.
 
     ``entries`` explain every value (planner namespace, ``local_costmap``,
-    ``controller_frequency``); ``warnings`` are one line each.
+    ``controller_frequency``); ``warnings`` are one line each. ``layers`` are the sources it was
+    resolved from (files as read), so that :meth:`with_values` reads no file again.
     """
 
     params: P
@@ -87,6 +96,27 @@ class Profile(Generic[P]):
     controller_frequency: float
     entries: tuple[ResolvedParam, ...]
     warnings: tuple[str, ...]
+    layers: tuple[Layer, ...] = field(default=(), repr=False)
+
+    def with_values(self, values: Mapping[str, Any], source: str = "override") -> Profile[P]:
+        """This profile with typed overrides on top, checked exactly as ``--set`` is.
+
+        ``values`` maps dotted names to values (``{"DWAPlannerROS.sim_time": 2.5,
+        "local_costmap.inflation_radius": 0.3, "controller_frequency": 10}``); they win over
+        every layer, later keys over earlier. Out-of-range values are clamped with a warning;
+        ``source`` is their provenance in :attr:`entries`. No file is read again.
+
+        Raises:
+            ProfileError: A key nothing reads (with the nearest name), or a value of the wrong
+                type, named as ``source 'key=value'``.
+        """
+        added = [override(k, v, f"{k}={v}", source) for k, v in values.items()]
+        return _build(type(self.params), [*self.layers, *added])
+
+    def costmap_key(self) -> CostmapParams:
+        """What the local costmap is built from (its parameters, footprint included): two
+        profiles with equal keys build the same costmaps from the same scans."""
+        return self.costmap
 
     def config(self) -> PlannerConfig[P]:
         """What a planner is built from."""
@@ -186,7 +216,12 @@ def resolve_profile(
     layers = [read_file(Path(f)) for f in files]
     if inline is not None:
         layers.append(Layer(inline_name, mapping(inline, inline_name), label=inline_name))
+    # ``--set`` strings are parsed here; what they say is checked as with_values' values are.
     layers.extend(parse_set(s) for s in sets)
+    return _build(params_cls, layers)
+
+
+def _build(params_cls: type[P], layers: list[Layer]) -> Profile[P]:
     walker = Walker(params_cls, context(layers))
     chosen = pick([a for i, layer in enumerate(layers) for a in walker.walk(layer, i)])
     warnings = walker.warnings
@@ -202,7 +237,8 @@ def resolve_profile(
     entries = _with_notes(ns, entries, params, costmap)
     if walker.ignored:
         warnings.append(_summary(ns, walker.ignored))
-    return Profile(params, costmap, fp, cf, (*entries, *centries, cf_entry), tuple(warnings))
+    all_entries = (*entries, *centries, cf_entry)
+    return Profile(params, costmap, fp, cf, all_entries, tuple(warnings), tuple(layers))
 
 
 def _resolve(
