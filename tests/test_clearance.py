@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.ndimage import distance_transform_edt
 
+from dwatune.costmap.clearance import ObstacleDistance, outline_points
 from dwatune.footprint import Footprint
-from dwatune.replay.clearance import ObstacleDistance, outline_points
 from dwatune.types import Costmap
 from tests.reference import clearance as ref
 

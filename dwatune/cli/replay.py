@@ -150,6 +150,14 @@ def _print_summary(result: ReplayResult, folder: Path) -> None:
         f"predicted collisions {s['predicted_collisions']}, "
         f"min clearance {_fmt(s['min_clearance_m'])} m"
     )
+    rejected = {k: v for k, v in s.get("rejected_samples", {}).items() if v}
+    if rejected:
+        total = sum(rejected.values())
+        why = ", ".join(
+            f"{k.replace('_', ' ')} {v} ({100.0 * v / total:.1f} %)"
+            for k, v in sorted(rejected.items(), key=lambda kv: -kv[1])
+        )
+        stdout.print(f"rejected samples {total}: {why}", soft_wrap=True)
     table = Table(show_edge=False, pad_edge=False)
     for col in ("axis", "mean", "std", "min", "max", "rec ticks", "RMSE", "Pearson r"):
         table.add_column(col, justify="left" if col == "axis" else "right")

@@ -18,9 +18,9 @@ from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.colors import Colormap, Normalize
 from matplotlib.patches import Circle, Polygon
 
+from dwatune.costmap.clearance import constant_velocity_rollout
 from dwatune.planners.plan import transform_plan
 from dwatune.plots._window_ticks import WindowTick
-from dwatune.replay.clearance import constant_velocity_rollout
 from dwatune.types import F64, Cost, SampleStatus
 
 CHOSEN = "#e64980"

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from dwatune.costmap.clearance import ObstacleDistance, constant_velocity_rollout, outline_points
 from dwatune.footprint import Footprint
-from dwatune.replay.clearance import ObstacleDistance, constant_velocity_rollout, outline_points
 from dwatune.types import F64, Cost, Costmap, SampleSet
 from dwatune.velocity_sets import Collapsed
 

@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from dwatune.errors import RecordingError, UsageError
 from dwatune.recording.clock import Clock, measure_clock
+from dwatune.recording.identity import RecordingFiles
 from dwatune.recording.roles import TWIST_STAMPED, Roles, assign_roles, one_topic_per_frame
 from dwatune.recording.source import Format, Source, TopicMeta, open_source
 from dwatune.recording.streams import (
@@ -100,6 +101,8 @@ class Recording:
     """The recording's first message, on the replay's clock."""
     end_ns: int
     """The recording's last message, on the replay's clock."""
+    files: RecordingFiles = field(compare=False)
+    """Its files, sizes and sha256 (hashed once, when first asked)."""
 
     @property
     def name(self) -> str:
@@ -420,6 +423,7 @@ def _assemble(
         tf=tf,
         start_ns=int(clock.moved(np.array([span[0]], np.int64))[0]),
         end_ns=int(clock.moved(np.array([span[1]], np.int64))[0]),
+        files=RecordingFiles(paths),
     )
 
 

@@ -7,7 +7,6 @@ sha256). Everything downstream reads these files; nothing re-runs the replay.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import sys
 from collections.abc import Sequence
@@ -20,6 +19,7 @@ import pandas as pd
 from dwatune import __version__
 from dwatune.errors import UsageError
 from dwatune.profiles import Profile
+from dwatune.recording.identity import RecordingFiles
 
 TICKS = "ticks.parquet"
 SUMMARY = "summary.json"
@@ -36,31 +36,13 @@ class RunFiles:
     manifest: dict[str, Any]
 
 
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
-def recording_files(paths: Sequence[Path]) -> list[dict[str, Any]]:
-    """Every file of the recordings (a ROS 2 folder lists its files) with size and sha256."""
-    out: list[dict[str, Any]] = []
-    for path in paths:
-        files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
-        for f in files:
-            out.append({"path": str(f), "bytes": f.stat().st_size, "sha256": _sha256(f)})
-    return out
-
-
 def profile_dict(profile: Profile[Any]) -> dict[str, Any]:
     """The resolved profile: every parameter's value and where it came from."""
     return {e.name: {"value": e.value, "source": e.source, "unit": e.unit} for e in profile.entries}
 
 
 def build_manifest(
-    paths: Sequence[Path],
+    files: RecordingFiles,
     planner: str,
     profile: Profile[Any],
     options: dict[str, Any],
@@ -74,7 +56,7 @@ def build_manifest(
         "options": options,
         "profile": profile_dict(profile),
         "profile_warnings": list(profile.warnings),
-        "recordings": recording_files(paths),
+        "recordings": [f.as_dict() for f in files.files],
     }
 
 

@@ -70,6 +70,9 @@ def summarize(ticks: pd.DataFrame, stale_odometry_s: float = 0.2) -> dict[str, A
             "mean_abs": _f(np.abs(c).mean()),
         }
         agree[axis] = agreement(c, ticks[f"rec_{axis}"].to_numpy(dtype=float))
+    # Why samples were rejected, over every tick (the engine's rejected_<reason> columns).
+    rejected = [c for c in ticks.columns if c.startswith("rejected_")]
+    out["rejected_samples"] = {c.removeprefix("rejected_"): int(ticks[c].sum()) for c in rejected}
     out["command"] = commands
     out["agreement"] = agree
     plan_ms = ticks["plan_ms"].to_numpy(dtype=float)

@@ -1,0 +1,122 @@
+"""A tick's result row: what was seen, what the planner decided, why samples were rejected.
+
+Every sample a planner rejects is counted under its reason, one ``rejected_<reason>`` column
+each (:data:`REJECTIONS`); the reasons are the names of :class:`~dwatune.types.SampleStatus`
+other than KEPT, so the columns of a tick add up to ``samples_tried - samples_kept``. A new
+reason (a critic's own) is a new status code with its name: it becomes a column here.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+
+from dwatune.costmap.clearance import ObstacleDistance, constant_velocity_rollout
+from dwatune.footprint import Footprint
+from dwatune.types import Decision, DecisionStatus, Frame, SampleStatus
+
+#: Horizon (s) over which a command without a rollout (eband) is checked for collisions.
+COMMAND_HORIZON_S = 1.7
+
+#: Every rejection reason, lower-case, by its status code (KEPT's slot is empty).
+REASONS: tuple[str, ...] = tuple(
+    "" if s is SampleStatus.KEPT else s.name.lower() for s in sorted(SampleStatus)
+)
+#: The row's rejection columns, in status-code order.
+REJECTIONS: tuple[str, ...] = tuple(f"rejected_{r}" for r in REASONS if r)
+
+# The statuses of samples the limits removed before any rollout, and of illegal rollouts.
+_LIMITED = (SampleStatus.TOO_SLOW, SampleStatus.TOO_FAST, SampleStatus.NO_MOTION)
+_ILLEGAL = (
+    SampleStatus.COLLISION,
+    SampleStatus.OFF_MAP,
+    SampleStatus.NO_PATH,
+    SampleStatus.OSCILLATION,
+)
+_NO_REJECTIONS = dict.fromkeys(REJECTIONS, 0)
+
+
+def tick_row(
+    start_ns: int,
+    frame: Frame,
+    decision: Decision,
+    distance: ObstacleDistance,
+    footprint: Footprint,
+    period_s: float,
+    costmap_s: float,
+    plan_s: float,
+) -> dict[str, Any]:
+    """The row of one tick; ``start_ns`` is where ``time_s`` counts from, ``period_s`` the
+    controller period (the step of a command's rollout when the planner gives none)."""
+    cmd = frame.cmd if frame.cmd is not None else np.full(3, np.nan)
+    row: dict[str, Any] = {
+        "tick": frame.index,
+        "time_s": (frame.time_ns - start_ns) / 1e9,
+        "stamp_ns": frame.time_ns,
+        "x": frame.pose[0],
+        "y": frame.pose[1],
+        "yaw": frame.pose[2],
+        "vx": frame.velocity[0],
+        "vy": frame.velocity[1],
+        "omega": frame.velocity[2],
+        "cmd_vx": decision.command[0],
+        "cmd_vy": decision.command[1],
+        "cmd_omega": decision.command[2],
+        "rec_vx": cmd[0],
+        "rec_vy": cmd[1],
+        "rec_omega": cmd[2],
+        "status": decision.status.value,
+        "mode": decision.mode,
+        "has_plan": frame.plan is not None,
+        "odom_age_s": math.nan if frame.odom_ns is None else (frame.time_ns - frame.odom_ns) / 1e9,
+    }
+    samples = decision.samples
+    if samples is not None:
+        status = samples.status.astype(np.intp)
+        counts = np.bincount(status, minlength=len(REASONS)).tolist()
+        limited = sum(counts[s] for s in _LIMITED)
+        illegal = sum(counts[s] for s in _ILLEGAL)
+        n = len(samples)
+        row["samples_tried"] = n
+        row["samples_within_limits"] = n - limited
+        row["samples_collision_free"] = n - limited - illegal
+        row["samples_kept"] = counts[SampleStatus.KEPT]
+        chosen = samples.chosen
+        row["best_total"] = samples.total[chosen] if chosen >= 0 else math.nan
+        terms = (
+            samples.terms[chosen].tolist() if chosen >= 0 else [math.nan] * len(samples.term_names)
+        )
+        row.update(zip(_term_columns(samples.term_names), terms, strict=True))
+        rollout = samples.chosen_rollout
+        rejected = dict(zip(REJECTIONS, counts[1:], strict=True))
+    else:
+        row.update(samples_tried=0, samples_within_limits=0, samples_collision_free=0)
+        row.update(samples_kept=0, best_total=decision.cost)
+        rollout = None
+        rejected = _NO_REJECTIONS
+    moving = bool(np.any(decision.command != 0.0))
+    if rollout is None and decision.status is DecisionStatus.OK and moving:
+        rollout = constant_velocity_rollout(
+            frame.pose, decision.command, COMMAND_HORIZON_S, period_s
+        )
+    if rollout is None or rollout.shape[0] == 0:
+        row["clearance_m"] = math.nan
+        row["predicted_collision"] = False
+    else:
+        row["clearance_m"] = distance.along(footprint, rollout)
+        row["predicted_collision"] = bool(row["clearance_m"] == 0.0)
+    here = distance.along(footprint, frame.pose[None, :])
+    row["actual_clearance_m"] = here
+    row["actual_collision"] = bool(here == 0.0)
+    row.update(rejected)
+    row["costmap_ms"] = 1e3 * costmap_s
+    row["plan_ms"] = 1e3 * plan_s
+    return row
+
+
+@functools.lru_cache(maxsize=32)
+def _term_columns(names: tuple[str, ...]) -> tuple[str, ...]:
+    return tuple(f"term_{name}" for name in names)
