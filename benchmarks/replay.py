@@ -7,7 +7,12 @@ round footprint of radius 0.46 m; ``--profile`` to use a profile file instead) a
 in its own process (one core: numba and BLAS limited to one thread) so that peak RSS is that
 replay's alone. Prints ticks/s, multiples of real time, the share of the wall time spent
 opening and decoding the recording and resampling it, updating the costmap, and planning, and
-the peak RSS. The aim: at least 500 ticks/s (25x real time) and flat memory. Run::
+the peak RSS. The aim: at least 500 ticks/s (25x real time) and flat memory.
+
+Then, in another process, the sweep's way through the same recording: its frames and costmaps
+prepared once (``prepare_inputs``), then configurations planned over them (``run_config``).
+Printed: what a configuration after the first costs, against a lone replay and against its own
+planning time alone (the aim: within 1.2x of the planning time). Run::
 
     /work/venv/bin/python benchmarks/replay.py [--minutes 10 40] [--planner dwa] [--keep DIR]
 """
@@ -53,6 +58,41 @@ def child(path: Path, planner: str, profile: Path | None) -> dict[str, float]:
     }
 
 
+CONFIGS = ({"DWAPlannerROS.sim_time": 1.5}, {"DWAPlannerROS.sim_time": 2.0},
+           {"DWAPlannerROS.vx_samples": 4})  # fmt: skip
+
+
+def configs_child(path: Path, planner: str, profile: Path | None) -> dict[str, float]:
+    """Prepare ``path``'s inputs once and plan :data:`CONFIGS` over them; return the timings
+    (only dwa's namespace is varied, so other planners run their profile unchanged)."""
+    from dwatune.planners.base import load_planner
+    from dwatune.profiles import resolve_profile
+    from dwatune.replay import ReplayOptions, open_for_replay, prepare_inputs, run_config
+
+    options = ReplayOptions()
+    start = time.perf_counter()
+    rec = open_for_replay([path], options)
+    base = resolve_profile(load_planner(planner).Params, [] if profile is None else [profile])
+    opened = time.perf_counter()
+    out: dict[str, float] = {"open_s": opened - start}
+    with prepare_inputs(rec, base, options) as prepared:
+        out["prepare_s"] = time.perf_counter() - opened
+        walls, plans = [], []
+        for values in CONFIGS:
+            variant = base.with_values(values) if planner == "dwa" else base
+            t0 = time.perf_counter()
+            result = run_config(prepared, planner, variant)
+            walls.append(time.perf_counter() - t0)
+            plans.append(float(result.ticks["plan_ms"].sum()) / 1e3)
+    # The first configuration also compiles nothing (prepare_inputs warmed up), but is kept
+    # apart: "after the first" is what a sweep pays per configuration.
+    out["first_s"], out["first_plan_s"] = walls[0], plans[0]
+    out["later_s"] = sorted(walls[1:])[len(walls[1:]) // 2]
+    out["later_plan_s"] = sorted(plans[1:])[len(plans[1:]) // 2]
+    out["ticks"] = float(len(result.ticks))
+    return out
+
+
 def generate(folder: Path, minutes: float, con: Console) -> Path:
     """The synthetic recording of ``minutes`` (reused if ``folder`` already holds it)."""
     sys.path.insert(0, str(HERE))
@@ -73,10 +113,12 @@ def main() -> None:
     parser.add_argument("--profile", type=Path, default=None)
     parser.add_argument("--keep", type=Path, default=None, help="Folder to keep recordings in.")
     parser.add_argument("--child", type=Path, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--configs", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     profile = args.profile
     if args.child is not None:
-        print(json.dumps(child(args.child, args.planner, profile)))
+        run = configs_child if args.configs else child
+        print(json.dumps(run(args.child, args.planner, profile)))
         return
     con = Console()
     folder = args.keep or Path(tempfile.mkdtemp(prefix="dwatune-bench-"))
@@ -88,6 +130,7 @@ def main() -> None:
     for col in ("recording", "ticks", "ticks/s", "x real time", "open+decode", "ticks+rows",
                 "costmap", "planning", "peak RSS MB"):  # fmt: skip
         table.add_column(col, justify="right")
+    sweeps = []
     for minutes in args.minutes:
         path = generate(folder, minutes, con)
         # A first run in its own process compiles (or loads) the numba cache; not measured.
@@ -99,6 +142,9 @@ def main() -> None:
         out = subprocess.run([*cmd, "--child", str(path)], env=env, check=True,
                              capture_output=True, text=True)  # fmt: skip
         r = json.loads(out.stdout)
+        out = subprocess.run([*cmd, "--configs", "--child", str(path)], env=env, check=True,
+                             capture_output=True, text=True)  # fmt: skip
+        sweeps.append((minutes, r, json.loads(out.stdout)))
         total = r["open_s"] + r["loop_s"]
         rest = r["loop_s"] - r["costmap_s"] - r["plan_s"]
         rate = r["ticks"] / total
@@ -114,6 +160,23 @@ def main() -> None:
             f"{r['rss_mb']:.0f}",
         )
     con.print(table)
+    sweep = Table(title="a configuration after the first, over inputs prepared once")
+    for col in ("recording", "prepare s", "config s", "its planning s", "x planning",
+                "lone replay loop s", "x lone replay"):  # fmt: skip
+        sweep.add_column(col, justify="right")
+    for minutes, lone, c in sweeps:
+        sweep.add_row(
+            f"{minutes:g} min",
+            f"{c['prepare_s']:.2f}",
+            f"{c['later_s']:.2f}",
+            f"{c['later_plan_s']:.2f}",
+            f"{c['later_s'] / c['later_plan_s']:.2f}",
+            f"{lone['loop_s']:.2f}",
+            f"{c['later_s'] / lone['loop_s']:.2f}",
+        )
+    con.print(sweep)
+    con.print("x planning: the configuration's wall time over its planning time alone (aim: "
+              "at most 1.2); the median of the configurations after the first.")  # fmt: skip
     con.print("ticks+rows: resampling the recording into ticks, moving scans and plans into odom, "
               "and building each tick's result row (clearance included).")  # fmt: skip
 

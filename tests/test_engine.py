@@ -61,6 +61,9 @@ def test_five_configurations_through_prepared_inputs_equal_five_fresh_replays(
             assert len(shared.ticks) == len(fresh.ticks) == 101
             assert golden.digests(shared.ticks) == golden.digests(fresh.ticks)
             assert _values(shared.manifest) == _values(fresh.manifest)
+            mine, theirs = shared.obstacles.grid(), fresh.obstacles.grid()
+            assert np.array_equal(mine[0], theirs[0])
+            assert mine[1:] == theirs[1:]
             assert shared.manifest["recordings"] == fresh.manifest["recordings"]
             decided.add(golden.digests(fresh.ticks)["cmd_vx"])
     # The configurations decide differently (the comparison above is not vacuous).

@@ -77,16 +77,19 @@ def gather(
     sinks: Sequence[TickSink] = (),
     progress: Callable[[TickResult], None] | None = None,
     argv: Sequence[str] | None = None,
+    obstacles: ObstacleMosaic | None = None,
 ) -> ReplayResult:
     """The result of the replay of ``recording`` whose ticks ``ticks`` yields, as
-    :func:`collect` describes it."""
+    :func:`collect` describes it. ``obstacles``, when given, is the mosaic of the costmaps the
+    ticks will see, gathered before (it depends on the costmaps alone)."""
     rows: list[dict[str, Any]] = []
     stopped: str | None = None
-    mosaic = ObstacleMosaic()
+    mosaic = ObstacleMosaic() if obstacles is None else obstacles
     try:
         for tick in ticks:
             rows.append(tick.row)
-            mosaic.add(tick)
+            if obstacles is None:
+                mosaic.add(tick)
             for sink in sinks:
                 sink.add(tick)
             if progress is not None:

@@ -27,7 +27,10 @@ class ObstacleMosaic:
 
     def add(self, tick: TickResult) -> None:
         """Take the tick's costmap if it is new (costmaps change at the update rate)."""
-        costmap = tick.input.costmap
+        self.add_costmap(tick.input.costmap)
+
+    def add_costmap(self, costmap: Costmap) -> None:
+        """Take ``costmap`` unless it is the one taken last."""
         if costmap is self._last:
             return
         self._last = costmap

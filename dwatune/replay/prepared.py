@@ -25,6 +25,9 @@ differs from the prepared one's shares the frames but builds its own costmaps fr
 one of another controller frequency (other ticks) is a fresh replay. Both still give the same
 results as a fresh replay.
 
+A shared run's ``obstacles`` (``obstacles.npz``) are those of every prepared costmap, gathered
+once; a run stopped part-way keeps them all.
+
 Memory is bounded: prepared windows are held in memory up to ``memory_mb``, the rest written
 to files in a private temporary folder (deleted by :meth:`PreparedInputs.close`, or when the
 object is collected). :attr:`PreparedInputs.key` names what was prepared (the recording's
@@ -57,6 +60,7 @@ from dwatune.planners.base import Planner, load_planner
 from dwatune.profiles import Profile
 from dwatune.recording import Recording
 from dwatune.replay.collect import ReplayResult, gather
+from dwatune.replay.mosaic import ObstacleMosaic
 from dwatune.replay.run import ReplayOptions, recording_frames, scan_costmaps
 from dwatune.types import Costmap, Frame
 
@@ -84,6 +88,8 @@ class PreparedInputs:
     """The profile the costmaps were made with."""
     options: ReplayOptions
     key: InputsKey
+    obstacles: ObstacleMosaic = field(default_factory=ObstacleMosaic)
+    """The obstacles the prepared costmaps held (``obstacles.npz``)."""
     _memory: list[list[_Tick]] = field(default_factory=list, repr=False)
     _spilled: list[Path] = field(default_factory=list, repr=False)
     _folder: tempfile.TemporaryDirectory[str] | None = field(default=None, repr=False)
@@ -155,6 +161,7 @@ def prepare_inputs(
                 costmaps.warm_up(frame)
                 first = False
             costmap, seconds = costmaps.at(frame)
+            prepared.obstacles.add_costmap(costmap)
             ticks.append((frame, costmap, seconds))
         size = _nbytes(ticks)
         if held + size <= budget:
@@ -190,16 +197,19 @@ def run_config(
     rec, opts = prepared.recording, prepared.options
     costmaps: CostmapSource
     frames: Iterable[Frame]
+    obstacles = None
     if profile.controller_frequency != prepared.profile.controller_frequency:
         # Other ticks: nothing prepared fits.
         costmaps, frames = _sources(rec, profile, opts)
     elif prepared.shares(profile):
         costmaps = CostmapSequence((f.time_ns, c, s) for w in prepared.windows() for f, c, s in w)
         frames = prepared.frames()
+        obstacles = prepared.obstacles
     else:
         costmaps, frames = _sources(rec, profile, opts)[0], prepared.frames()
     engine = Engine.build(cls, profile, costmaps, rec.start_ns, keep_rollouts)
-    return gather(engine.run_ticks(frames), rec, name, profile, opts, sinks, progress, argv)
+    ticks = engine.run_ticks(frames)
+    return gather(ticks, rec, name, profile, opts, sinks, progress, argv, obstacles)
 
 
 def _sources(

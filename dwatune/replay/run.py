@@ -24,17 +24,17 @@ from dwatune.engine import (
     TickResult,
     TickSink,
 )
-from dwatune.engine.rows import COMMAND_HORIZON_S
+from dwatune.engine.frames import PlanChoice
 from dwatune.errors import RecordingError, UsageError
 from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile, resolve_profile
 from dwatune.recording import ReadOptions, Recording, open_recording
 
-PlanChoice = Literal["recorded", "odom-future"]
 CostmapChoice = Literal["scans", "recorded"]
 
 __all__ = [
-    "COMMAND_HORIZON_S",
+    "CostmapChoice",
+    "PlanChoice",
     "Replay",
     "ReplayOptions",
     "TickResult",
