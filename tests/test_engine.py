@@ -185,3 +185,27 @@ def test_a_wall_ahead_attributes_the_no_valid_ticks_to_collisions(tmp_path):
     assert (stuck[others] == 0).all().all()
     summary = result.summary["rejected_samples"]
     assert summary["collision"] == int(stuck["rejected_collision"].sum())
+
+
+def test_the_printed_summary_says_why_samples_were_rejected(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from dwatune.cli.app import app
+
+    path = scenes.write_scene(
+        tmp_path / "blocked.bag", "ros1", wall_x=0.52, speed=0.0, duration_s=1.0
+    )
+    out = tmp_path / "run"
+    args = ["replay", str(path), "--planner", "dwa", "--profile", str(golden.profile("dwa")),
+            "--set", "DWAPlannerROS.max_vel_y=0", "--set", "DWAPlannerROS.min_vel_y=0",
+            "--out", str(out)]  # fmt: skip
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())["rejected_samples"]
+    total = sum(summary.values())
+    [line] = [ln for ln in result.output.splitlines() if ln.startswith("rejected samples")]
+    assert line.startswith(f"rejected samples {total}: too slow {summary['too_slow']} (")
+    assert f"collision {summary['collision']} (" in line
+    assert "off map" not in line  # reasons that rejected nothing are not listed
