@@ -120,6 +120,35 @@ def test_rejections_add_up_on_every_tick_of_a_replay(planner):
     assert sum(total.values()) == int((ticks["samples_tried"] - ticks["samples_kept"]).sum())
     if planner != "eband":
         assert total["collision"] > 0  # the door's jambs
+    # Skipped samples (never rolled out) are not counted collision-free.
+    illegal = ticks[[f"rejected_{r}" for r in ("collision", "off_map", "no_path", "oscillation")]]
+    unjudged = illegal.sum(axis=1) + ticks["rejected_skipped"]
+    assert (ticks["samples_collision_free"] == ticks["samples_within_limits"] - unjudged).all()
+    if planner == "revisited-dwa":
+        assert total["skipped"] > 0
+
+
+def test_a_planner_that_resets_the_costmap_gets_its_own_and_equals_a_fresh_replay(tmp_path):
+    from tests.test_eband_reset import PROFILE, standing_recording
+
+    rec = standing_recording(tmp_path / "post.mcap")
+    (tmp_path / "eband.yaml").write_text(PROFILE)
+    profile = resolve_profile(load_planner("eband").Params, [tmp_path / "eband.yaml"])
+    opts = ReplayOptions()
+    with prepare_inputs(open_for_replay([rec], opts), profile, opts) as prepared:
+        assert prepared.shares(profile)
+        first = run_config(prepared, "eband", profile)
+        again = run_config(prepared, "eband", profile)
+    fresh = run_replay([rec], "eband", [tmp_path / "eband.yaml"], options=opts)
+    assert fresh.summary["costmap_resets"] > 0
+    assert golden.digests(first.ticks) == golden.digests(fresh.ticks)
+    assert golden.digests(again.ticks) == golden.digests(fresh.ticks)
+
+
+def test_prepared_costmaps_refuse_a_reset():
+    costmap = Costmap(np.zeros((4, 4), np.uint8), 0.05, 0.0, 0.0, "odom")
+    with pytest.raises(RuntimeError, match="cannot be reset"):
+        CostmapSequence([(0, costmap, 0.0)]).reset()
 
 
 SIZE = 60

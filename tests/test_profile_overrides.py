@@ -58,12 +58,9 @@ def test_out_of_range_values_are_clamped_with_a_warning(base):
     clamped = [w for w in p.warnings if "clamped" in w]
     assert len(clamped) == 2
     assert any(w.startswith("override 'DWAPlannerROS.vx_samples=0'") for w in clamped)
-    assert (
-        resolve_profile(DWAParams, sets=["DWAPlannerROS.vx_samples=0"])
-        .warnings[0]
-        .replace("--set", "override")
-        in base.with_values({"DWAPlannerROS.vx_samples": 0}).warnings
-    )
+    by_set = resolve_profile(DWAParams, sets=["DWAPlannerROS.vx_samples=0"]).warnings
+    said = next(w for w in by_set if "clamped" in w).replace("--set", "override")
+    assert said in base.with_values({"DWAPlannerROS.vx_samples": 0}).warnings
 
 
 @pytest.mark.parametrize(

@@ -1,17 +1,25 @@
-"""Options shared by every command that reads a recording, and their translation to the library."""
+"""Options shared by every command that reads a recording, and their translation to the library.
+
+The library is imported inside the functions, so that registering the commands stays cheap.
+"""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from dwatune.errors import UsageError
-from dwatune.recording import ReadOptions
-from dwatune.recording.streams import frame_name
-from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
+
+if TYPE_CHECKING:
+    from dwatune.recording import ReadOptions
+    from dwatune.recording.ticks import VelocitySource
+    from dwatune.replay.run import ReplayOptions
+
+CMD_HOLD_S = 0.5
+"""--cmd-hold's default: diff_drive_controller's cmd_vel_timeout (ReplayOptions.cmd_hold_s's)."""
 
 Recordings = Annotated[
     list[Path],
@@ -81,6 +89,8 @@ def parse_static_tf(values: list[str] | None) -> dict[tuple[str, str], tuple[flo
     Raises:
         UsageError: A value is not in that form.
     """
+    from dwatune.recording.streams import frame_name
+
     out: dict[tuple[str, str], tuple[float, float, float]] = {}
     for value in values or []:
         parts = [p.strip() for p in value.split(",")]
@@ -106,6 +116,8 @@ def read_options(
     tf_tolerance: float,
 ) -> ReadOptions:
     """The library's :class:`ReadOptions` from the parsed command-line values."""
+    from dwatune.recording import ReadOptions
+
     return ReadOptions(
         distro=distro,
         clock=clock,
@@ -115,8 +127,44 @@ def read_options(
     )
 
 
+def check_span(from_s: float | None, to_s: float | None) -> None:
+    """Reject a ``--to`` that is not after ``--from`` (before the recording is read).
+
+    Raises:
+        UsageError: Naming the reversed order or the empty span.
+    """
+    if from_s is not None and to_s is not None and to_s <= from_s:
+        why = "the order is reversed" if to_s < from_s else "the span is empty"
+        msg = f"--to {to_s} must be after --from {from_s} ({why})"
+        raise UsageError(msg)
+
+
 PLANS = ("recorded", "odom-future")
 COSTMAPS = ("scans", "recorded")
+VELOCITIES = ("odometry", "poses")
+FutureHorizon = Annotated[
+    float | None,
+    typer.Option(
+        "--future-horizon",
+        help="odom-future: metres of the driven path ahead in the plan, which then goes on "
+        "straight off the costmap (default: half the costmap's smaller side).",
+    ),
+]
+CmdHold = Annotated[
+    float,
+    typer.Option(
+        "--cmd-hold",
+        help="A recorded command counts for this many seconds (a base driver holds it until "
+        "its timeout; diff_drive_controller's is 0.5 s).",
+    ),
+]
+VelocityFrom = Annotated[
+    str,
+    typer.Option(
+        "--velocity-from",
+        help="The planners' velocity: 'odometry' (its twist) or 'poses' (derived from them).",
+    ),
+]
 
 
 def replay_options(
@@ -126,16 +174,46 @@ def replay_options(
     read: ReadOptions,
     start_s: float | None = None,
     end_s: float | None = None,
+    future_horizon_m: float | None = None,
+    cmd_hold_s: float = CMD_HOLD_S,
+    velocity_from: str = "odometry",
 ) -> ReplayOptions:
-    """The library's :class:`ReplayOptions` from ``--plan``, ``--costmap``, ``--from``, ``--to``.
+    """The library's :class:`ReplayOptions` from ``--plan``, ``--costmap``, ``--from``, ``--to``,
+    ``--future-horizon``, ``--cmd-hold`` and ``--velocity-from``.
 
     Raises:
-        UsageError: ``--plan`` or ``--costmap`` is not one of its choices.
+        UsageError: A choice is not one of its choices, a number is out of range, or ``--to``
+            is not after ``--from``.
     """
-    for flag, value, choices in (("--plan", plan, PLANS), ("--costmap", costmap, COSTMAPS)):
+    from dwatune.replay.run import CostmapChoice, PlanChoice, ReplayOptions
+
+    if future_horizon_m is not None and not (
+        math.isfinite(future_horizon_m) and future_horizon_m > 0.0
+    ):
+        msg = f"--future-horizon {future_horizon_m}: expected a positive number of metres"
+        raise UsageError(msg)
+    if not cmd_hold_s >= 0.0:
+        msg = f"--cmd-hold {cmd_hold_s}: expected 0 or more seconds"
+        raise UsageError(msg)
+    for flag, value, choices in (
+        ("--plan", plan, PLANS),
+        ("--costmap", costmap, COSTMAPS),
+        ("--velocity-from", velocity_from, VELOCITIES),
+    ):
         if value not in choices:
             msg = f"{flag} {value!r}: expected one of {', '.join(choices)}"
             raise UsageError(msg)
+    check_span(start_s, end_s)
     plan_choice: PlanChoice = "odom-future" if plan == "odom-future" else "recorded"
     costmap_choice: CostmapChoice = "recorded" if costmap == "recorded" else "scans"
-    return ReplayOptions(start_s, end_s, plan_choice, costmap_choice, read)
+    velocity: VelocitySource = "poses" if velocity_from == "poses" else "odometry"
+    return ReplayOptions(
+        start_s,
+        end_s,
+        plan_choice,
+        costmap_choice,
+        read,
+        future_horizon_m=future_horizon_m,
+        cmd_hold_s=cmd_hold_s,
+        velocity_from=velocity,
+    )

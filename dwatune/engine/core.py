@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import time
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
@@ -12,7 +14,7 @@ from dwatune.engine.costmaps import CostmapSource
 from dwatune.engine.rows import tick_row
 from dwatune.planners.base import Planner, build_planner
 from dwatune.profiles import Profile
-from dwatune.types import Decision, Frame, PlannerInput
+from dwatune.types import Costmap, Decision, Frame, PlannerInput
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,9 +86,12 @@ class Engine:
         plan, plan_id = (
             (None, None) if frame.plan is None else (frame.plan.poses, frame.plan.time_ns)
         )
-        inp = PlannerInput(costmap, frame.pose, frame.velocity, plan, frame.time_ns, plan_id)
+        # eband's setPlan retry clears the costmap the engine's source owns (resetLayers).
+        resets: list[bool] = []
+        reset = functools.partial(_reset, self.costmaps, resets)
+        inp = PlannerInput(costmap, frame.pose, frame.velocity, plan, frame.time_ns, plan_id, reset)
         if self._warm_up is not None:
-            self._warm_up.plan(inp)
+            self._warm_up.plan(dataclasses.replace(inp, reset_costmap=None))
             self._warm_up = None
         t0 = time.perf_counter()
         decision = self.planner.plan(inp)
@@ -95,6 +100,7 @@ class Engine:
         row = tick_row(
             self.start_ns, frame, decision, distance, fp, self._period_s, costmap_s, plan_s
         )
+        row["costmap_reset"] = bool(resets)
         return TickResult(row, frame, inp, decision)
 
     def run_ticks(
@@ -106,3 +112,9 @@ class Engine:
             for sink in sinks:
                 sink.add(tick)
             yield tick
+
+
+def _reset(costmaps: CostmapSource, resets: list[bool]) -> Costmap:
+    """Clear ``costmaps``' costmap as ``resetLayers`` does, note it in ``resets``."""
+    resets.append(True)
+    return costmaps.reset()

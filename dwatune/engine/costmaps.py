@@ -2,7 +2,8 @@
 
 A source answers :meth:`CostmapSource.at` once per tick, in time order, with the costmap and the
 seconds it took to make. Consecutive ticks may share one costmap object (no update was due);
-the engine relies on that only to skip recomputing the obstacle distances.
+the engine relies on that only to skip recomputing the obstacle distances. A planner may
+:meth:`CostmapSource.reset` the costmap (eband's setPlan retry); prepared costmaps cannot be.
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ class CostmapMaker(Protocol):
     def update(self, pose: F64, scans: Sequence[Scan], time_ns: int) -> Costmap:
         """The costmap at ``time_ns`` (times do not decrease)."""
 
+    def reset(self) -> Costmap:
+        """Clear the costmap as ``resetLayers`` does; the cleared one is returned by the next
+        updates until a new one is due."""
+
 
 class CostmapSource(Protocol):
     """The costmap of each tick."""
@@ -29,6 +34,10 @@ class CostmapSource(Protocol):
 
     def warm_up(self, frame: Frame) -> None:
         """Compile (or load) what making a costmap needs, on a throwaway, outside timings."""
+
+    def reset(self) -> Costmap:
+        """Clear the current costmap (``resetLayers``, eband's setPlan retry) and return it; the
+        following ticks see what the robot's costmap would after that reset."""
 
 
 class BuiltCostmaps:
@@ -49,6 +58,10 @@ class BuiltCostmaps:
         """One update of a throwaway maker, so the kernels compile outside the timings."""
         if self._fresh is not None:
             self._fresh().update(frame.pose, frame.scans, frame.time_ns)
+
+    def reset(self) -> Costmap:
+        """Reset the maker (the cleared costmap stays until its next due update)."""
+        return self.maker.reset()
 
 
 class CostmapSequence:
@@ -75,3 +88,12 @@ class CostmapSequence:
 
     def warm_up(self, frame: Frame) -> None:
         """Nothing to compile: the costmaps exist."""
+
+    def reset(self) -> Costmap:
+        """Never: a reset would change the costmaps after it, which were made without it.
+
+        Raises:
+            RuntimeError: Always (a planner that resets must get its own built costmaps).
+        """
+        msg = "prepared costmaps cannot be reset: this planner needs costmaps built for it"
+        raise RuntimeError(msg)

@@ -14,7 +14,7 @@ from typing import Any, Literal
 import numpy as np
 
 from dwatune.recording import ReadOptions, Recording
-from dwatune.recording.ticks import TickGrid, grid_frames, tick_grid
+from dwatune.recording.ticks import TickGrid, VelocitySource, grid_frames, tick_grid
 from dwatune.recording.windows import ScanWindows
 from dwatune.types import Frame
 
@@ -25,6 +25,9 @@ class RecordingFrames:
     """The frames of ``rec`` at ``frequency`` from ``start_ns`` to ``end_ns`` (None: where the
     inputs exist), a ``window_s`` of ticks per read of the scans' beams and the plans' poses
     (None: the recording as read, all at once). Iterating again yields the same frames.
+    ``future_horizon_m`` and ``future_beyond_m`` shape an odom-future plan, ``cmd_hold_s`` how
+    long a recorded command counts, ``velocity_from`` where the velocity comes from (see
+    :func:`~dwatune.recording.ticks.grid_frames` and :func:`~dwatune.recording.ticks.tick_grid`).
 
     Raises:
         RecordingError: A needed input is missing, or the span is empty.
@@ -41,15 +44,27 @@ class RecordingFrames:
         end_ns: int | None,
         window_s: float | None,
         read: ReadOptions,
+        future_horizon_m: float,
+        future_beyond_m: float | None = None,
+        cmd_hold_s: float = 0.0,
+        velocity_from: VelocitySource = "odometry",
     ) -> None:
         self.recording = rec
         self.grid: TickGrid = tick_grid(
-            rec, frequency, plan=plan, require_scans=scans, start_ns=start_ns, end_ns=end_ns
+            rec,
+            frequency,
+            plan=plan,
+            require_scans=scans,
+            start_ns=start_ns,
+            end_ns=end_ns,
+            velocity_from=velocity_from,
         )
         self._plan: PlanChoice = plan
         self._scans = scans
         self._window_s = window_s
         self._read = read
+        self._future = (future_horizon_m, future_beyond_m)
+        self._cmd_hold_s = cmd_hold_s
 
     def __iter__(self) -> Iterator[Frame]:
         for window in self.windows():
@@ -64,7 +79,9 @@ class RecordingFrames:
             "plan": self._plan,
             "require_scans": self._scans,
             "plan_time": "tick",
-            "future_window_m": 6.0,
+            "future_horizon_m": self._future[0],
+            "future_beyond_m": self._future[1],
+            "cmd_hold_s": self._cmd_hold_s,
         }
         if self._window_s is None:
             yield grid_frames(rec, grid, range(grid.count), **kwargs)

@@ -4,6 +4,8 @@ Every sample a planner rejects is counted under its reason, one ``rejected_<reas
 each (:data:`REJECTIONS`); the reasons are the names of :class:`~dwatune.types.SampleStatus`
 other than KEPT, so the columns of a tick add up to ``samples_tried - samples_kept``. A new
 reason (a critic's own) is a new status code with its name: it becomes a column here.
+``rejected_skipped`` counts samples a planner did not roll out because they could not change its
+decision (revisited-dwa without kept rollouts): not judged, so not in ``samples_collision_free``.
 """
 
 from __future__ import annotations
@@ -14,10 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from dwatune.costmap.clearance import ObstacleDistance, constant_velocity_rollout
+from dwatune.costmap.clearance import ObstacleDistance, constant_velocity_rollout, judge_rollout
 from dwatune.footprint import Footprint
 from dwatune.types import Decision, DecisionStatus, Frame, SampleStatus
 
+DBL_MAX = float(np.finfo(np.float64).max)
 #: Horizon (s) over which a command without a rollout (eband) is checked for collisions.
 COMMAND_HORIZON_S = 1.7
 
@@ -78,43 +81,50 @@ def tick_row(
         status = samples.status.astype(np.intp)
         counts = np.bincount(status, minlength=len(REASONS)).tolist()
         limited = sum(counts[s] for s in _LIMITED)
-        illegal = sum(counts[s] for s in _ILLEGAL)
+        # A skipped sample was never rolled out: its legality is unknown, not collision-free.
+        unjudged = sum(counts[s] for s in _ILLEGAL) + counts[SampleStatus.SKIPPED]
         n = len(samples)
         row["samples_tried"] = n
         row["samples_within_limits"] = n - limited
-        row["samples_collision_free"] = n - limited - illegal
+        row["samples_collision_free"] = n - limited - unjudged
         row["samples_kept"] = counts[SampleStatus.KEPT]
         chosen = samples.chosen
-        row["best_total"] = samples.total[chosen] if chosen >= 0 else math.nan
+        row["best_total"] = _applicable(samples.total[chosen]) if chosen >= 0 else math.nan
         terms = (
-            samples.terms[chosen].tolist() if chosen >= 0 else [math.nan] * len(samples.term_names)
+            [_applicable(v) for v in samples.terms[chosen].tolist()]
+            if chosen >= 0
+            else [math.nan] * len(samples.term_names)
         )
         row.update(zip(_term_columns(samples.term_names), terms, strict=True))
         rollout = samples.chosen_rollout
+        judged = chosen >= 0 and rollout is not None
         rejected = dict(zip(REJECTIONS, counts[1:], strict=True))
     else:
         row.update(samples_tried=0, samples_within_limits=0, samples_collision_free=0)
-        row.update(samples_kept=0, best_total=decision.cost)
+        row.update(samples_kept=0, best_total=_applicable(decision.cost))
         rollout = None
+        judged = False
         rejected = _NO_REJECTIONS
-    moving = bool(np.any(decision.command != 0.0))
+    # A NaN command (eband with fix_zero_speed_nan false) has no rollout to check.
+    moving = bool(np.any(decision.command != 0.0)) and bool(np.isfinite(decision.command).all())
     if rollout is None and decision.status is DecisionStatus.OK and moving:
         rollout = constant_velocity_rollout(
             frame.pose, decision.command, COMMAND_HORIZON_S, period_s
         )
-    if rollout is None or rollout.shape[0] == 0:
-        row["clearance_m"] = math.nan
-        row["predicted_collision"] = False
-    else:
-        row["clearance_m"] = distance.along(footprint, rollout)
-        row["predicted_collision"] = bool(row["clearance_m"] == 0.0)
+    row.update(judge_rollout(distance, footprint, rollout, judged))
     here = distance.along(footprint, frame.pose[None, :])
-    row["actual_clearance_m"] = here
+    row["actual_clearance_m"] = here if math.isfinite(here) else math.nan
     row["actual_collision"] = bool(here == 0.0)
     row.update(rejected)
     row["costmap_ms"] = 1e3 * costmap_s
     row["plan_ms"] = 1e3 * plan_s
     return row
+
+
+def _applicable(value: float) -> float:
+    """``value``, or NaN where it is not a real figure: an infinite total, or a term of
+    DBL_MAX (dwa's map-grid critics on a stop or rotate check, whose grids were never made)."""
+    return float(value) if abs(value) < DBL_MAX else math.nan
 
 
 @functools.lru_cache(maxsize=32)

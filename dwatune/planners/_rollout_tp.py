@@ -139,6 +139,111 @@ def _ramp_kernel(vg: float, vi: float, a_max: float, dt: float) -> float:
 
 
 @kernel
+def _tp_cost_kernel(
+    heading_scoring: bool, c_o: float, b_p: float, b_g: float, occ: float, path_dist: float,
+    goal_dist: float, heading_diff: float,
+) -> float:  # fmt: skip
+    """generateTrajectory's cost expression (non-decreasing in ``occ`` for ``c_o >= 0``)."""
+    if heading_scoring:
+        return c_o * occ + b_p * path_dist + 0.3 * heading_diff + goal_dist * b_g
+    return b_p * path_dist + goal_dist * b_g + c_o * occ
+
+
+@kernel
+def _tp_poses_kernel(
+    start: F64, vel: F64, sample: F64, cfg: F64, heading_scoring: bool, n: int, traj: F64,
+    trig: F64, update: NDArray[np.bool_],
+) -> int:  # fmt: skip
+    """generateTrajectory's ``n`` poses from ``start`` (x, y, th) at odometry ``vel`` toward
+    ``sample``, into ``traj`` (with each pose's cos and sin of th in ``trig``), as the original
+    integrates them. ``update[k]``: pose k sets the path and goal distances (every pose, or with
+    heading_scoring those whose time lies in [hst, hst + dt)). Returns the last such pose, or -1.
+    """
+    acc_x, acc_y, acc_th = cfg[0], cfg[1], cfg[2]
+    sim_time = cfg[3]
+    hst = cfg[6]
+    vx_s, vy_s, w_s = sample[0], sample[1], sample[2]
+    dt = sim_time / n
+    t = 0.0
+    x, y, th = start[0], start[1], start[2]
+    vx, vy, w = vel[0], vel[1], vel[2]
+    cos_th = math.cos(th)
+    sin_th = math.sin(th)
+    trig_th = th
+    scored = -1
+    for k in range(n):
+        if th != trig_th:
+            cos_th = math.cos(th)
+            sin_th = math.sin(th)
+            trig_th = th
+        traj[k, 0] = x
+        traj[k, 1] = y
+        traj[k, 2] = th
+        trig[k, 0] = cos_th
+        trig[k, 1] = sin_th
+        update[k] = not heading_scoring or (t >= hst and t < hst + dt)
+        if update[k]:
+            scored = k
+        vx = _ramp_kernel(vx_s, vx, acc_x, dt)
+        vy = _ramp_kernel(vy_s, vy, acc_y, dt)
+        w = _ramp_kernel(w_s, w, acc_th, dt)
+        if vy == 0.0:
+            # vy * cos(pi/2 + th) is a zero: skipping it changes at most the sign of a zero.
+            nx = x + (vx * cos_th) * dt
+            ny = y + (vx * sin_th) * dt
+        else:
+            nx = x + (vx * cos_th + vy * math.cos(math.pi / 2 + th)) * dt
+            ny = y + (vx * sin_th + vy * math.sin(math.pi / 2 + th)) * dt
+        th = th + w * dt
+        x = nx
+        y = ny
+        t += dt
+    return scored
+
+
+@kernel
+def _tp_end_terms_kernel(
+    path_grid: F64, goal_grid: F64, res: float, ox: float, oy: float, traj: F64, scored: int,
+    cfg: F64, simple_attractor: bool,
+) -> tuple[float, float, bool]:  # fmt: skip
+    """(path_dist, goal_dist) a legal rollout of the poses ``traj`` ends with, and False when
+    it cannot be legal (the pose they come from is off the map or has no path)."""
+    size_y, size_x = path_grid.shape
+    k = traj.shape[0] - 1 if simple_attractor else scored
+    if k < 0:
+        return 0.0, 0.0, True
+    cx, cy = _world_to_cell_kernel(traj[k, 0], traj[k, 1], ox, oy, res, size_x, size_y)
+    if cx < 0:
+        return 0.0, 0.0, False
+    if simple_attractor:
+        gdx = traj[k, 0] - cfg[11]
+        gdy = traj[k, 1] - cfg[12]
+        return 0.0, gdx * gdx + gdy * gdy, True
+    path_end = path_grid[cy, cx]
+    goal_end = goal_grid[cy, cx]
+    return path_end, goal_end, not (cfg[10] <= goal_end or cfg[10] <= path_end)
+
+
+@kernel
+def _tp_bound_kernel(
+    path_grid: F64, goal_grid: F64, res: float, ox: float, oy: float, start: F64, vel: F64,
+    sample: F64, cfg: F64, flags: NDArray[np.bool_], traj: F64, trig: F64,
+    update: NDArray[np.bool_],
+) -> float:  # fmt: skip
+    """The least cost a legal rollout of ``sample`` can have (occ_cost and heading_diff 0), inf
+    when it cannot be legal; ``traj``, ``trig``, ``update`` are scratch rows (at least its step
+    count)."""
+    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg[3], cfg[4], cfg[5], flags[0])
+    scored = _tp_poses_kernel(start, vel, sample, cfg, flags[0], n, traj, trig, update)
+    path_end, goal_end, possible = _tp_end_terms_kernel(
+        path_grid, goal_grid, res, ox, oy, traj[:n], scored, cfg, flags[1]
+    )
+    if not possible:
+        return math.inf
+    return _tp_cost_kernel(flags[0], cfg[9], cfg[7], cfg[8], 0.0, path_end, goal_end, 0.0)
+
+
+@kernel
 def _tp_rollout_kernel(
     data: NDArray[np.uint8],
     res: float,
@@ -157,6 +262,7 @@ def _tp_rollout_kernel(
     flags: NDArray[np.bool_],
     traj: F64,
     terms: F64,
+    bound: float,
 ) -> tuple[float, int, int]:
     """generateTrajectory. Returns (cost, status, points stored in ``traj``); ``terms`` gets
     (path_dist, goal_dist, occ_cost, heading_diff) when the rollout is legal.
@@ -167,89 +273,80 @@ def _tp_rollout_kernel(
     ``flags`` = (heading_scoring, simple_attractor); ``block_max`` is ``_block_max_kernel(data,
     shift)`` for some shift, which is read back from the shapes (a global would be frozen into
     numba's on-disk cache of every caller).
+
+    ``bound``: the cost the caller needs beaten (``inf``: every cost is needed). Once the cost
+    is known to be at least ``bound`` (the terms known so far put into the cost expression,
+    which never decreases as the footprint cost grows), only legality is checked from there on
+    (no footprint cost below a lethal cell is looked for): a legal rollout then returns cost
+    NaN, status KEPT, and NaN as its occ_cost term. Statuses and stored points do not depend
+    on ``bound``.
     """
     size_y, size_x = data.shape
     block_shift = _block_shift_kernel(size_x, size_y, block_max)
-    acc_x, acc_y, acc_th = cfg[0], cfg[1], cfg[2]
-    sim_time = cfg[3]
-    hst = cfg[6]
     b_p, b_g, c_o = cfg[7], cfg[8], cfg[9]
     impossible = cfg[10]
     heading_scoring = flags[0]
     simple_attractor = flags[1]
-    vx_s, vy_s, w_s = sample[0], sample[1], sample[2]
-    n = _tp_steps_kernel(vx_s, vy_s, w_s, sim_time, cfg[4], cfg[5], heading_scoring)
-    dt = sim_time / n
-    t = 0.0
-    x, y, th = start[0], start[1], start[2]
-    vx, vy, w = vel[0], vel[1], vel[2]
+    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg[3], cfg[4], cfg[5], heading_scoring)
+    # First the poses alone (they do not depend on the costmap), with each one's trig.
+    trig = np.empty((n, 2))
+    update = np.empty(n, dtype=np.bool_)
+    scored = _tp_poses_kernel(start, vel, sample, cfg, heading_scoring, n, traj, trig, update)
+    path_end, goal_end, possible = _tp_end_terms_kernel(
+        path_grid, goal_grid, res, ox, oy, traj[:n], scored, cfg, simple_attractor
+    )
+    prune = c_o >= 0.0 and bound < math.inf
+    low = _tp_cost_kernel(heading_scoring, c_o, b_p, b_g, 0.0, path_end, goal_end, 0.0)
+    # a rollout that cannot be legal only needs its first illegal pose found
+    exact = not (prune and (not possible or low >= bound))
     path_dist = 0.0
     goal_dist = 0.0
     occ = 0.0
     heading_diff = 0.0
-    cos_th = math.cos(th)
-    sin_th = math.sin(th)
-    trig_th = th
     for k in range(n):
+        x, y, th = traj[k, 0], traj[k, 1], traj[k, 2]
         cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
         if cx < 0:
             return -1.0, OFF_MAP, k
-        if th != trig_th:
-            cos_th = math.cos(th)
-            sin_th = math.sin(th)
-            trig_th = th
         centre = float(data[cy, cx])
+        # Legality alone: nothing below the lethal cost is looked for.
+        floor = max(occ, centre) if exact else 253.0
         f = _footprint_cost_above_kernel(
-            data, block_max, block_shift, res, ox, oy, fx, fy, x, y, th, cos_th, sin_th,
-            max(occ, centre),
+            data, block_max, block_shift, res, ox, oy, fx, fy, x, y, th, trig[k, 0], trig[k, 1],
+            floor,
         )  # fmt: skip
         if f < 0.0:
             return -1.0, (OFF_MAP if f == -3.0 else COLLISION), k
-        occ = max(max(occ, f), centre)
+        if exact:
+            occ = max(max(occ, f), centre)
         if simple_attractor:
             gdx = x - cfg[11]
             gdy = y - cfg[12]
             goal_dist = gdx * gdx + gdy * gdy
-        else:
-            update = True
+        elif update[k]:
             if heading_scoring:
-                if t >= hst and t < hst + dt:
-                    heading_diff = _tp_heading_diff_kernel(
-                        data, res, ox, oy, plan_xy, cx, cy, x, y, th
-                    )
-                else:
-                    update = False
-            if update:
-                path_dist = path_grid[cy, cx]
-                goal_dist = goal_grid[cy, cx]
-                if impossible <= goal_dist or impossible <= path_dist:
-                    return -2.0, NO_PATH, k
-        traj[k, 0] = x
-        traj[k, 1] = y
-        traj[k, 2] = th
-        vx = _ramp_kernel(vx_s, vx, acc_x, dt)
-        vy = _ramp_kernel(vy_s, vy, acc_y, dt)
-        w = _ramp_kernel(w_s, w, acc_th, dt)
-        if vy == 0.0:
-            # vy * cos(pi/2 + th) is a zero: skipping it changes at most the sign of a zero.
-            nx = x + (vx * cos_th) * dt
-            ny = y + (vx * sin_th) * dt
-        else:
-            nx = x + (vx * cos_th + vy * math.cos(math.pi / 2 + th)) * dt
-            ny = y + (vx * sin_th + vy * math.sin(math.pi / 2 + th)) * dt
-        th = th + w * dt
-        x = nx
-        y = ny
-        t += dt
+                heading_diff = _tp_heading_diff_kernel(data, res, ox, oy, plan_xy, cx, cy, x, y, th)
+            path_dist = path_grid[cy, cx]
+            goal_dist = goal_grid[cy, cx]
+            if impossible <= goal_dist or impossible <= path_dist:
+                return -2.0, NO_PATH, k
+        if exact and prune:
+            low = _tp_cost_kernel(
+                heading_scoring, c_o, b_p, b_g, occ, path_end, goal_end, heading_diff
+            )
+            exact = low < bound
     terms[0] = path_dist
     terms[1] = goal_dist
-    terms[2] = occ
     terms[3] = heading_diff
-    if heading_scoring:
-        cost = c_o * occ + b_p * path_dist + 0.3 * heading_diff + goal_dist * b_g
-    else:
-        cost = b_p * path_dist + goal_dist * b_g + c_o * occ
-    return cost, KEPT, n
+    if not exact:
+        terms[2] = math.nan
+        return math.nan, KEPT, n
+    terms[2] = occ
+    return (
+        _tp_cost_kernel(heading_scoring, c_o, b_p, b_g, occ, path_dist, goal_dist, heading_diff),
+        KEPT,
+        n,
+    )
 
 
 @kernel

@@ -8,6 +8,8 @@ instance; ``get_state``/``set_state`` carry it across ``dwatune tick`` runs as J
 Built-ins register through the entry-point group ``dwatune.planners`` exactly as plugins do;
 ``package.module:ClassName`` loads a class directly. A planner may also ``describe`` what it
 searched (:class:`DescribesWindow`, :mod:`dwatune.planners.description`) for ``plot-window``.
+One that may call ``PlannerInput.reset_costmap`` says so with ``resets_costmap = True`` (a
+prepared replay then builds its costmaps for it, since a reset changes the ones after it).
 """
 
 from __future__ import annotations

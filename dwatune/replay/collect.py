@@ -12,7 +12,7 @@ import pandas as pd
 
 from dwatune.engine import TickResult, TickSink
 from dwatune.errors import DwatuneError
-from dwatune.profiles import Profile
+from dwatune.profiles import Profile, on_defaults
 from dwatune.recording import Recording
 from dwatune.replay.mosaic import ObstacleMosaic
 from dwatune.replay.results import build_manifest, write_run
@@ -114,11 +114,15 @@ def gather(
     summary["planner"] = planner_name
     summary["recording"] = recording.name
     summary["stopped"] = stopped
+    summary["profile_note"] = on_defaults(profile)
     settings = {
         "from_s": options.start_s,
         "to_s": options.end_s,
         "plan": options.plan,
         "costmap": options.costmap,
+        "future_horizon_m": options.future_horizon_m,
+        "cmd_hold_s": options.cmd_hold_s,
+        "velocity_from": options.velocity_from,
         "controller_frequency": profile.controller_frequency,
     }
     manifest = build_manifest(recording.files, planner_name, profile, settings, argv)

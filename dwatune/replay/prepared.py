@@ -21,9 +21,10 @@ replay reads them) and builds each tick's costmap with the profile's costmap par
 what a fresh :func:`~dwatune.replay.run_replay` of that configuration returns: every column of
 ``ticks.parquet`` but the timings byte for byte (``costmap_ms`` is the time the costmap took
 when it was prepared). A configuration whose :meth:`~dwatune.profiles.Profile.costmap_key`
-differs from the prepared one's shares the frames but builds its own costmaps from their scans;
-one of another controller frequency (other ticks) is a fresh replay. Both still give the same
-results as a fresh replay.
+differs from the prepared one's shares the frames but builds its own costmaps from their scans,
+and so does a planner that may reset the costmap (``resets_costmap``, eband's setPlan retry: a
+reset changes the costmaps after it); one of another controller frequency (other ticks) is a
+fresh replay. All still give the same results as a fresh replay.
 
 A shared run's ``obstacles`` (``obstacles.npz``) are those of every prepared costmap, gathered
 once; a run stopped part-way keeps them all.
@@ -201,7 +202,7 @@ def run_config(
     if profile.controller_frequency != prepared.profile.controller_frequency:
         # Other ticks: nothing prepared fits.
         costmaps, frames = _sources(rec, profile, opts)
-    elif prepared.shares(profile):
+    elif prepared.shares(profile) and not getattr(cls, "resets_costmap", False):
         costmaps = CostmapSequence((f.time_ns, c, s) for w in prepared.windows() for f, c, s in w)
         frames = prepared.frames()
         obstacles = prepared.obstacles

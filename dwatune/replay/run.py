@@ -29,10 +29,14 @@ from dwatune.errors import RecordingError, UsageError
 from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile, resolve_profile
 from dwatune.recording import ReadOptions, Recording, open_recording
+from dwatune.recording.ticks import VelocitySource
 
 CostmapChoice = Literal["scans", "recorded"]
+# diff_drive_controller's cmd_vel_timeout default, the base driver timeout most robots run
+CMD_HOLD_S = 0.5
 
 __all__ = [
+    "CMD_HOLD_S",
     "CostmapChoice",
     "PlanChoice",
     "Replay",
@@ -59,6 +63,12 @@ class ReplayOptions:
     """Ticks planned per read of the scans' beams and the plans' poses, so that memory does not
     grow with the recording; None reads them all up front. The results are the same either
     way."""
+    future_horizon_m: float | None = None
+    """odom-future: metres of path ahead in the plan (None: half the costmap's smaller side)."""
+    cmd_hold_s: float = CMD_HOLD_S
+    """A recorded command counts for this long after it (the base driver's command timeout)."""
+    velocity_from: VelocitySource = "odometry"
+    """The planners' velocity: the odometry's twist, or the velocity its poses imply."""
 
     def __post_init__(self) -> None:
         if self.window_s is not None and not (math.isfinite(self.window_s) and self.window_s > 0.0):
@@ -119,6 +129,8 @@ def recording_frames(
     if recorded is not None:
         first = int(recorded.times[0])
         start_ns = first if start_ns is None else max(start_ns, first)
+    cm = profile.costmap
+    horizon = opts.future_horizon_m or min(cm.width, cm.height) / 2.0
     return RecordingFrames(
         rec,
         profile.controller_frequency,
@@ -128,6 +140,11 @@ def recording_frames(
         end_ns=end_ns,
         window_s=opts.window_s,
         read=opts.read,
+        future_horizon_m=horizon,
+        # far enough that the plan's end is off the costmap wherever the robot is
+        future_beyond_m=math.hypot(cm.width, cm.height) + horizon,
+        cmd_hold_s=opts.cmd_hold_s,
+        velocity_from=opts.velocity_from,
     )
 
 
