@@ -1,9 +1,12 @@
 """Golden digests of replay results: every ``ticks.parquet`` column but the timings, hashed.
 
-The digests in ``tests/data/golden_ticks.json`` were made by the replay loop as it was before the
-tick engine (``dwatune.engine``) replaced it; ``tests/test_engine_golden.py`` checks that every
-shipped recording through every planner still gives them. Regenerate (only when a change of
-results is intended, and say so in the commit) with::
+The digests in ``tests/data/golden_ticks.json`` were made by main's replay loop as it was before
+the tick engine (``dwatune.engine``) replaced it (this generator run against main at a5934bb);
+``tests/test_engine_golden.py`` checks that every shipped recording through every planner still
+gives them. One column changed meaning on purpose: ``samples_collision_free`` no longer counts
+skipped samples (``rejected_skipped``, never rolled out); :func:`digests` adds them back, so the
+check is still exact against the loop before. Regenerate (only when a change of results is
+intended, and say so in the commit) with::
 
     .venv/bin/python -m tests.golden
 """
@@ -37,7 +40,12 @@ def column_digest(column: pd.Series) -> str:
 
 
 def digests(ticks: pd.DataFrame) -> dict[str, str]:
-    """Every column's digest but the timings', by name (row count folded into each)."""
+    """Every column's digest but the timings', by name (row count folded into each), with
+    ``samples_collision_free`` as the loop before the engine counted it (module docstring)."""
+    if "rejected_skipped" in ticks:
+        ticks = ticks.assign(
+            samples_collision_free=ticks["samples_collision_free"] + ticks["rejected_skipped"]
+        )
     return {c: column_digest(ticks[c]) for c in ticks.columns if c not in TIMINGS}
 
 
