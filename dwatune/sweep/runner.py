@@ -2,8 +2,9 @@
 
 This module is the sweep's only contact with the replay: :func:`run_one` is what every executor
 calls in its workers; :func:`recording_name` checks each recording up front. What does not
-depend on the configuration (the opened recording) is kept per worker process and reused by
-every configuration planned on it.
+depend on the configuration (the opened recording, its frames and costmaps:
+:func:`~dwatune.replay.prepare_inputs`) is kept per worker process and reused by every
+configuration planned on it (:func:`~dwatune.replay.run_config`).
 """
 
 from __future__ import annotations
@@ -18,9 +19,16 @@ from typing import Any
 
 import pandas as pd
 
-from dwatune.errors import DwatuneError
-from dwatune.replay import Replay, ReplayOptions, prepare_replay
-from dwatune.replay.summary import AXES, summarize
+from dwatune.profiles import Profile
+from dwatune.replay import (
+    PreparedInputs,
+    ReplayOptions,
+    open_for_replay,
+    prepare_inputs,
+    prepare_replay,
+    run_config,
+)
+from dwatune.replay.summary import AXES
 
 #: The metric columns of an ``ok`` row: the replay summary flattened, the sample tallies and the
 #: mean agreement RMSE (what an ``--objective`` may use).
@@ -51,10 +59,9 @@ METRICS = (
 #: The row's entry holding the per-tick table (``keep_ticks``); the store writes it apart.
 TICKS = "_ticks"
 
-# Replays prepared in this process, by recording and options: their opened Recording is reused.
-_PREPARED: dict[tuple[tuple[str, ...], str], Replay] = {}
-# Planners whose numba kernels this process has already compiled (or loaded from the cache).
-_WARM: set[str] = set()
+# Inputs prepared in this process, by recording and options: the opened recording, its frames
+# and the costmaps of the first configuration's costmap parameters, reused by every run on it.
+_PREPARED: dict[tuple[tuple[str, ...], str], PreparedInputs] = {}
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,52 +103,31 @@ def flatten(summary: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _replay(task: Task) -> Replay:
-    """The replay of ``task``: the recording from this worker's cache, profile and planner
-    fresh (they are what the configuration changes)."""
-    from dwatune.planners.base import build_planner, load_planner
-    from dwatune.profiles import resolve_profile
-
+def _prepared(task: Task, profile: Profile[Any]) -> PreparedInputs:
+    """The inputs of ``task``'s recording from this worker's cache, prepared with ``profile``
+    (the first configuration this worker plans on it) when not there yet."""
     # The recording read whole, once per worker: reading a window at a time (what bounds a
     # long replay's memory) would open the source again in every run.
     options = dataclasses.replace(task.options, window_s=None)
     key = (task.recording, repr(options))
-    paths = [Path(p) for p in task.recording]
-    cached = _PREPARED.get(key)
-    if cached is None:
-        replay = prepare_replay(
-            paths, task.planner, [Path(p) for p in task.profiles], task.sets, options
-        )
-        _PREPARED[key] = replay
-    else:
-        cls = load_planner(task.planner)
-        profile = resolve_profile(cls.Params, task.profiles, task.sets)
-        config = profile.config()
-        warm = build_planner(cls, config) if task.planner not in _WARM else None
-        replay = Replay(
-            cached.recording, profile, build_planner(cls, config), task.planner, options, warm
-        )
-    _WARM.add(task.planner)
-    return replay
+    prepared = _PREPARED.get(key)
+    if prepared is None:
+        rec = open_for_replay([Path(p) for p in task.recording], options)
+        prepared = _PREPARED[key] = prepare_inputs(rec, profile, options)
+    return prepared
 
 
-def _plan_all(replay: Replay) -> tuple[pd.DataFrame, dict[str, Any], str | None]:
-    """Every tick of ``replay``: the table, its summary and why it stopped early (None when
-    it did not), as :func:`dwatune.replay.collect` gives them, without the obstacle mosaic
-    and manifest a sweep's run does not keep."""
-    rows: list[dict[str, Any]] = []
-    stopped: str | None = None
-    try:
-        for tick in replay.ticks():
-            rows.append(tick.row)
-    except KeyboardInterrupt:
-        stopped = "interrupted"
-    except DwatuneError as err:
-        if not rows:
-            raise
-        stopped = str(err)
-    table = pd.DataFrame(rows)
-    return table, summarize(table, stale_odometry_s=replay.options.read.tf_tolerance_s), stopped
+def _plan_all(task: Task) -> tuple[pd.DataFrame, dict[str, Any], str | None]:
+    """Every tick of ``task``'s configuration over its prepared recording: the table, its
+    summary and why it stopped early (None when it did not), as a fresh replay gives them
+    (:func:`flatten` leaves the summary's text fields out of the row)."""
+    from dwatune.planners.base import load_planner
+    from dwatune.profiles import resolve_profile
+
+    cls = load_planner(task.planner)
+    profile = resolve_profile(cls.Params, task.profiles, task.sets)
+    result = run_config(_prepared(task, profile), task.planner, profile)
+    return result.ticks, result.summary, result.stopped
 
 
 def recording_name(
@@ -169,6 +155,9 @@ def _tallies(ticks: Any) -> dict[str, Any]:
     tried = int(ticks["samples_tried"].sum())
     within = int(ticks["samples_within_limits"].sum())
     free = int(ticks["samples_collision_free"].sum())
+    # Samples skipped (never rolled out) are neither collision-free nor illegal.
+    if "rejected_skipped" in ticks:
+        free += int(ticks["rejected_skipped"].sum())
     return {
         "samples_tried": tried,
         "rejected_limits": tried - within,
@@ -195,7 +184,7 @@ def run_one(task: Task) -> dict[str, Any]:
         **task.values,
     }
     try:
-        ticks, summary, stopped = _plan_all(_replay(task))
+        ticks, summary, stopped = _plan_all(task)
     except Exception as err:  # a crashing configuration is a row, not the end
         row.update(status="error", error=f"{type(err).__name__}: {' '.join(str(err).split())}")
     else:
