@@ -10,10 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LinearRing, LineString, box
 
+from dwatune.costmap.clearance import ObstacleDistance, judge_rollout
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig, load_planner
 from dwatune.planners.footprint_cost import footprint_cells
-from dwatune.replay.clearance import ObstacleDistance, judge_rollout
 from dwatune.types import Costmap, DecisionStatus, PlannerInput
 
 RES = 0.05

@@ -187,6 +187,14 @@ def _print_summary(result: ReplayResult, folder: Path) -> None:
         f"recorded pose in collision {s['actual_collisions']}, "
         f"min clearance {_fmt(s['min_clearance_m'])} m"
     )
+    rejected = {k: v for k, v in s.get("rejected_samples", {}).items() if v}
+    if rejected:
+        total = sum(rejected.values())
+        why = ", ".join(
+            f"{k.replace('_', ' ')} {v} ({100.0 * v / total:.1f} %)"
+            for k, v in sorted(rejected.items(), key=lambda kv: -kv[1])
+        )
+        stdout.print(f"rejected samples {total}: {why}", soft_wrap=True)
     if s.get("costmap_resets"):
         resets = s["costmap_resets"]
         stdout.print(f"costmap resets {resets} (eband's setPlan retry, on a cleared costmap)")

@@ -33,12 +33,12 @@ from typing import Any
 import numpy as np
 
 from dwatune.costmap import LocalCostmap, inflate
+from dwatune.costmap.clearance import ObstacleDistance
 from dwatune.errors import DwatuneError
 from dwatune.footprint import Footprint
 from dwatune.geometry import compose, inverse, wrap_angle
 from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile, resolve_profile
-from dwatune.replay.clearance import ObstacleDistance
 from dwatune.simulate.config import SimConfig, sim_config
 from dwatune.simulate.metrics import Outcome, barn_score, smoothness
 from dwatune.simulate.navfn import U8, make_plan, navfn_costs, plan_length

@@ -20,8 +20,9 @@ import yaml
 
 from dwatune import __version__
 from dwatune.errors import DwatuneError, UsageError
+from dwatune.recording.identity import RecordingFiles
 from dwatune.replay import ReplayOptions
-from dwatune.replay.results import profile_dict, recording_files
+from dwatune.replay.results import profile_dict
 from dwatune.sweep.grid import Axis, configurations, parse_axis, set_value
 from dwatune.sweep.runner import Task, recording_name
 
@@ -214,7 +215,10 @@ def plan_sweep(spec: SweepSpec, argv: Sequence[str] | None = None) -> Sweep:
         for index, (paths, name) in enumerate(recordings)
     ]
     definition = spec.definition()
-    files = [recording_files([Path(f) for f in paths]) for paths, _ in recordings]
+    files = [
+        [f.as_dict() for f in RecordingFiles([Path(f) for f in paths]).files]
+        for paths, _ in recordings
+    ]
     fingerprint = hashlib.sha256(
         json.dumps(
             {"definition": definition, "files": [[f["sha256"] for f in r] for r in files]},

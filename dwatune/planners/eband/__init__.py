@@ -100,6 +100,8 @@ class EBandPlanner:
     final-turn flag, the holonomic controller's velocity and the goal-reached latch."""
 
     name: ClassVar[str] = "eband"
+    resets_costmap: ClassVar[bool] = True
+    """It may call ``PlannerInput.reset_costmap`` (so it needs costmaps of its own)."""
     Params: ClassVar[type[EBandParams]] = EBandParams
 
     def __init__(self, config: PlannerConfig[EBandParams]) -> None:
