@@ -12,7 +12,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
@@ -46,7 +45,9 @@ def plot_sweep(
     """
     for name, what in ((x, "--x"), (metric, "--metric"), *(((y, "--y"),) if y else ())):
         _column(results, name, what)
-    fig, ax = plt.subplots(figsize=(7.0, 5.0), layout="constrained")
+    # A Figure outside pyplot: nothing global holds it, so a figure that is not saved is freed.
+    fig = Figure(figsize=(7.0, 5.0), layout="constrained")
+    ax = fig.subplots()
     chosen = results[results["config"] == best].iloc[0] if best is not None else None
     if y is not None:
         table = heatmap_table(results, x, y, metric)
@@ -98,7 +99,8 @@ def plot_pareto(results: pd.DataFrame, x: str, y: str) -> Figure:
         _column(results, name, "--pareto")
     means = config_means(results, (x, y))
     front = pareto(results, x, y)
-    fig, ax = plt.subplots(figsize=(7.0, 5.0), layout="constrained")
+    fig = Figure(figsize=(7.0, 5.0), layout="constrained")
+    ax = fig.subplots()
     ax.scatter(means[x], means[y], color="0.6", s=18, label="configurations")
     ax.plot(front[x], front[y], "o-", color="tab:red", label="Pareto front")
     for _, row in front.iterrows():
@@ -112,8 +114,5 @@ def plot_pareto(results: pd.DataFrame, x: str, y: str) -> Figure:
 
 
 def save(fig: Figure, target: Path) -> None:
-    """Write ``fig`` to ``target`` and free it."""
-    try:
-        fig.savefig(target, dpi=110)
-    finally:
-        plt.close(fig)
+    """Write ``fig`` to ``target``."""
+    fig.savefig(target, dpi=110)
