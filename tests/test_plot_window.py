@@ -316,3 +316,12 @@ def test_time_outside_the_ticks_names_their_span(tmp_path):
     rec = scenario.write(tmp_path / "late_plan.mcap", "mcap")
     with pytest.raises(UsageError, match=r"--at 0.1 s is outside the span the replay has ticks"):
         tick_at([rec], Side("dwa", (profile("dwa"),)), 0.1)
+
+
+def test_a_reversed_animation_span_names_the_order(tmp_path: Path) -> None:
+    # Issue 11 item 15: --from 20 --to 10 said "outside the span"; it is a reversed order.
+    door = str(ROOT / "recordings" / "door_ridgeback.bag")
+    args = ["plot-window", door, "--planner", "dwa", "--animate", "--from", "20", "--to", "10"]
+    result = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "w.gif")])
+    assert result.exit_code == 2
+    assert "the order is reversed" in result.output

@@ -194,6 +194,7 @@ def command(
     with user_errors(ctx):
         target = out or Path("window.gif" if animate else "window.png")
         _check_out(target, animate)
+        o.check_span(from_s, to_s)
         sides = _sides(planner, profile, set_, compare, compare_profile, compare_set)
         resolved = [_resolve(side) for side in sides]
         w.check_view([(side, r[0]) for side, r in zip(sides, resolved, strict=True)], view)
