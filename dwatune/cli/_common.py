@@ -9,6 +9,7 @@ tables fit its width by wrapping their note columns only (:func:`print_table`).
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -32,7 +33,12 @@ class _Console(Console):
     @property
     def size(self) -> ConsoleDimensions:
         dims = super().size
-        return dims if self.is_terminal else ConsoleDimensions(UNBOUNDED, dims.height)
+        if not self.is_terminal:
+            return ConsoleDimensions(UNBOUNDED, dims.height)
+        # COLUMNS read when printing, not when the module was imported (rich fixes it then),
+        # so one process that runs commands under several widths (the tests) sees each.
+        columns = os.environ.get("COLUMNS", "")
+        return ConsoleDimensions(int(columns), dims.height) if columns.isdigit() else dims
 
     @size.setter
     def size(self, new_size: tuple[int, int]) -> None:
