@@ -18,8 +18,6 @@ if TYPE_CHECKING:
     from dwatune.recording.ticks import VelocitySource
     from dwatune.replay.run import ReplayOptions
 
-CMD_HOLD_S = 0.5
-"""--cmd-hold's default: diff_drive_controller's cmd_vel_timeout (ReplayOptions.cmd_hold_s's)."""
 
 Recordings = Annotated[
     list[Path],
@@ -151,11 +149,11 @@ FutureHorizon = Annotated[
     ),
 ]
 CmdHold = Annotated[
-    float,
+    float | None,
     typer.Option(
         "--cmd-hold",
         help="A recorded command counts for this many seconds (a base driver holds it until "
-        "its timeout; diff_drive_controller's is 0.5 s).",
+        "its timeout; default diff_drive_controller's 0.5 s).",
     ),
 ]
 VelocityFrom = Annotated[
@@ -175,7 +173,7 @@ def replay_options(
     start_s: float | None = None,
     end_s: float | None = None,
     future_horizon_m: float | None = None,
-    cmd_hold_s: float = CMD_HOLD_S,
+    cmd_hold_s: float | None = None,
     velocity_from: str = "odometry",
 ) -> ReplayOptions:
     """The library's :class:`ReplayOptions` from ``--plan``, ``--costmap``, ``--from``, ``--to``,
@@ -192,7 +190,7 @@ def replay_options(
     ):
         msg = f"--future-horizon {future_horizon_m}: expected a positive number of metres"
         raise UsageError(msg)
-    if not cmd_hold_s >= 0.0:
+    if cmd_hold_s is not None and not cmd_hold_s >= 0.0:
         msg = f"--cmd-hold {cmd_hold_s}: expected 0 or more seconds"
         raise UsageError(msg)
     for flag, value, choices in (
@@ -214,6 +212,6 @@ def replay_options(
         costmap_choice,
         read,
         future_horizon_m=future_horizon_m,
-        cmd_hold_s=cmd_hold_s,
+        **({} if cmd_hold_s is None else {"cmd_hold_s": cmd_hold_s}),
         velocity_from=velocity,
     )

@@ -56,7 +56,7 @@ def command(
     static_tf: o.StaticTf = None,
     tf_tolerance: o.TfTolerance = 0.2,
     future_horizon: o.FutureHorizon = None,
-    cmd_hold: o.CmdHold = o.CMD_HOLD_S,
+    cmd_hold: o.CmdHold = None,
     velocity_from: o.VelocityFrom = "odometry",
 ) -> None:
     """Ask the planner what it would command at every tick; write ticks, summary and manifest."""
