@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dwatune.planners.bfs import LazyGrids
+from dwatune.planners.shared.bfs import LazyGrids
 from tests.reference.grids import bfs
 
 pytestmark = pytest.mark.kernels

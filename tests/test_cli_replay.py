@@ -112,7 +112,7 @@ def test_a_cold_kernel_cache_is_announced(tmp_path):
 
 def test_cache_cold_looks_for_the_cache_index(tmp_path):
     code = (
-        "import dwatune._jit as j, dwatune.planners._rollout_tp as t\n"
+        "import dwatune._jit as j, dwatune.planners.trajectory.rollout as t\n"
         "print(j.cache_cold())\n"
         "t._normalize_angle_kernel(4.0)\n"
         "print(j.cache_cold())\n"

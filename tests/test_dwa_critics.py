@@ -5,7 +5,6 @@ from dataclasses import replace
 import numpy as np
 
 from dwatune.footprint import Footprint
-from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import (
     DWA_CRITICS,
@@ -20,8 +19,9 @@ from dwatune.planners.dwa.critics import (
 )
 from dwatune.planners.dwa.critics.map_grid_critics import MapGridCritic
 from dwatune.planners.dwa.scoring import Reasons, score_samples
-from dwatune.planners.footprint_cost import footprint_costs
 from dwatune.planners.params import DWAParams
+from dwatune.planners.shared.bfs import LazyGrids
+from dwatune.planners.shared.footprint_cost import footprint_costs
 from dwatune.types import Costmap, SampleStatus
 
 SQUARE = Footprint(np.array([[-0.1, -0.1], [-0.1, 0.1], [0.1, 0.1], [0.1, -0.1]]))

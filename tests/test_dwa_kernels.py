@@ -19,7 +19,7 @@ from dwatune.planners.dwa import DWAParams, DWAPlanner
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import obstacle_costs
 from dwatune.planners.dwa.generator import quaternion_yaw
-from dwatune.planners.plan import plan_key
+from dwatune.planners.shared.plan import plan_key
 from dwatune.types import Costmap, DecisionStatus, PlannerInput, SampleStatus
 from tests.reference import dwa as ref
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.dwa import DWAParams, DWAPlanner
-from dwatune.planners.footprint_cost import footprint_costs
+from dwatune.planners.shared.footprint_cost import footprint_costs
 from dwatune.types import Costmap, DecisionStatus, PlannerInput, SampleStatus
 
 FOOTPRINT = Footprint.build([[-0.3, -0.25], [-0.3, 0.25], [0.3, 0.25], [0.3, -0.25]])

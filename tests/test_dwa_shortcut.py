@@ -15,7 +15,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dwatune.footprint import Footprint
-from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import map_grid_costs, obstacle_costs
 from dwatune.planners.dwa.critics._outline import (
@@ -24,8 +23,9 @@ from dwatune.planners.dwa.critics._outline import (
     _sparse_table_kernel,
 )
 from dwatune.planners.dwa.critics.map_grid import dwa_map_grid_costs
-from dwatune.planners.footprint_cost import footprint_cells
 from dwatune.planners.params import DWAParams
+from dwatune.planners.shared.bfs import LazyGrids
+from dwatune.planners.shared.footprint_cost import footprint_cells
 from dwatune.types import Costmap, SampleStatus
 from tests.reference import dwa as ref
 from tests.reference import grids as grids_ref

@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dwatune.planners.grids import (
+from dwatune.planners.shared.grids import (
     densify_plan,
     goal_distance_grid,
     path_distance_grid,

@@ -1,6 +1,6 @@
 import numpy as np
 
-from dwatune.planners.plan import prune_plan, transform_plan
+from dwatune.planners.shared.plan import prune_plan, transform_plan
 from dwatune.types import Costmap
 
 

@@ -298,7 +298,8 @@ def test_cli_without_a_recording(tmp_path):
         (["--at", 1.0, "--view", "vy-omega"], "--view 'vy-omega': expected one of vx-vy"),
         (["--at", 1.0, "--out", "x.gif"], "expected a .png, .svg, .pdf file (or --animate"),
         (["--animate", "--out", "x.png"], "--animate writes a .gif file"),
-        (["--animate", "--from", 2.0, "--to", 1.0, "--out", "x.gif"], "--to 1.0 must be after --from 2.0 (the order is reversed)"),
+        (["--animate", "--from", 2.0, "--to", 1.0, "--out", "x.gif"],
+         "--to 1.0 must be after --from 2.0 (the order is reversed)"),
         ([], "--at T is needed with a recording"),
     ],
 )  # fmt: skip

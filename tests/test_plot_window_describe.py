@@ -40,7 +40,11 @@ def _imports(path: Path) -> list[str]:
 
 def test_figures_import_no_planner_internals():
     # The shared planner API only: the protocol, the description and the plan transform.
-    allowed = {"dwatune.planners.base", "dwatune.planners.description", "dwatune.planners.plan"}
+    allowed = {
+        "dwatune.planners.base",
+        "dwatune.planners.description",
+        "dwatune.planners.shared.plan",
+    }
     files = [ROOT / "dwatune" / "velocity_sets.py", *sorted((ROOT / "dwatune/plots").glob("*.py"))]
     bad = {}
     for path in files:

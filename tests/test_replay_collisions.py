@@ -13,7 +13,7 @@ from shapely.geometry import LinearRing, LineString, box
 from dwatune.costmap.clearance import ObstacleDistance, judge_rollout
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig, load_planner
-from dwatune.planners.footprint_cost import footprint_cells
+from dwatune.planners.shared.footprint_cost import footprint_cells
 from dwatune.types import Costmap, DecisionStatus, PlannerInput
 
 RES = 0.05

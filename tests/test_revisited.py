@@ -12,11 +12,11 @@ from hypothesis import strategies as st
 from dwatune.errors import PlannerError
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig, load_planner
-from dwatune.planners.footprint_cost import footprint_costs
-from dwatune.planners.grids import densify_plan
 from dwatune.planners.params import RevisitedParams
-from dwatune.planners.plan import prune_plan, transform_plan
-from dwatune.planners.revisited import RevisitedDWAPlanner
+from dwatune.planners.revisited_dwa import RevisitedDWAPlanner
+from dwatune.planners.shared.footprint_cost import footprint_costs
+from dwatune.planners.shared.grids import densify_plan
+from dwatune.planners.shared.plan import prune_plan, transform_plan
 from dwatune.types import Costmap, DecisionStatus, PlannerInput, SampleStatus
 from tests.reference import footprint_cost as ref_fc
 from tests.reference import grids as ref_grids

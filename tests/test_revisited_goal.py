@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dwatune.planners._revisited_goal import along_plan_goal_grid, along_plan_seeds
-from dwatune.planners.grids import densify_plan, goal_distance_grid
+from dwatune.planners.revisited_dwa.goal import along_plan_goal_grid, along_plan_seeds
+from dwatune.planners.shared.grids import densify_plan, goal_distance_grid
 from dwatune.types import Costmap
 from tests.reference import grids as ref_grids
 from tests.reference import revisited as ref

@@ -10,13 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dwatune.planners._revisited_window import (
+from dwatune.planners.params import RevisitedParams
+from dwatune.planners.revisited_dwa.window import (
     RevisitedLimits,
     sample_velocities,
     stepped,
     tick_limits,
 )
-from dwatune.planners.params import RevisitedParams
 from tests.reference import revisited as ref
 
 H = 0.05

@@ -8,13 +8,13 @@ from hypothesis import strategies as st
 
 from dwatune.errors import PlannerError
 from dwatune.footprint import Footprint
-from dwatune.planners._tp_candidates import parse_y_vels
-from dwatune.planners._tp_search import GROUP_NAMES
-from dwatune.planners._tp_state import TPState
 from dwatune.planners.base import PlannerConfig, load_planner
 from dwatune.planners.params import TrajectoryParams
-from dwatune.planners.plan import prune_plan, transform_plan
+from dwatune.planners.shared.plan import prune_plan, transform_plan
 from dwatune.planners.trajectory import TrajectoryPlanner
+from dwatune.planners.trajectory.candidates import parse_y_vels
+from dwatune.planners.trajectory.search import GROUP_NAMES
+from dwatune.planners.trajectory.state import TPState
 from dwatune.types import Costmap, DecisionStatus, PlannerInput, SampleStatus
 from tests.reference import footprint_cost as fpref
 from tests.reference import trajectory as tpref

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from dwatune.footprint import Footprint
-from dwatune.planners._tp_candidates import sampling_window
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.params import TrajectoryParams
 from dwatune.planners.trajectory import TrajectoryPlanner
+from dwatune.planners.trajectory.candidates import sampling_window
 from dwatune.profiles import resolve_profile
 from dwatune.types import Costmap, DecisionStatus, PlannerInput, SampleStatus
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from dwatune.planners.velocity import velocity_samples
+from dwatune.planners.shared.velocity import velocity_samples
 
 
 def test_single_sample_when_min_equals_max() -> None:

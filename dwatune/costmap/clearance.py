@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from dwatune._jit import kernel
 from dwatune.footprint import Footprint
-from dwatune.planners.footprint_cost import footprint_costs
+from dwatune.planners.shared.footprint_cost import footprint_costs
 from dwatune.types import Costmap
 
 F64 = NDArray[np.float64]

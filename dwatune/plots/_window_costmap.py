@@ -19,7 +19,7 @@ from matplotlib.colors import Colormap, Normalize
 from matplotlib.patches import Circle, Polygon
 
 from dwatune.costmap.clearance import constant_velocity_rollout
-from dwatune.planners.plan import transform_plan
+from dwatune.planners.shared.plan import transform_plan
 from dwatune.plots._window_ticks import WindowTick
 from dwatune.types import F64, Cost, SampleStatus
 

@@ -34,7 +34,7 @@ from dwatune.planners.dwa.describe import dwa_description
 from dwatune.planners.dwa.goal import StopRotateState, goal_reached, position_reached, stop_rotate
 from dwatune.planners.dwa.scoring import Reasons, Scored, score_samples
 from dwatune.planners.params import DWAParams
-from dwatune.planners.plan import plan_key, prune_plan, transform_plan
+from dwatune.planners.shared.plan import plan_key, prune_plan, transform_plan
 from dwatune.types import (
     F64,
     Decision,

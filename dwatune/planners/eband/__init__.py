@@ -38,7 +38,7 @@ from dwatune.planners.eband.controller import differential_command
 from dwatune.planners.eband.describe import eband_description
 from dwatune.planners.eband.holonomic import holonomic_command
 from dwatune.planners.params import EBandParams
-from dwatune.planners.plan import plan_key
+from dwatune.planners.shared.plan import plan_key
 from dwatune.types import F64, Costmap, Decision, DecisionStatus, PlannerInput
 
 __all__ = ["EBandPlanner", "plan_window"]

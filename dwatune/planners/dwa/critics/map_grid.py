@@ -16,9 +16,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.bfs import MARKED, WANTED, LazyGrids, _advance_kernel
 from dwatune.planners.dwa.generator import I64, Rollouts
-from dwatune.planners.footprint_cost import _world_to_cell_kernel
+from dwatune.planners.shared.bfs import MARKED, WANTED, LazyGrids, _advance_kernel
+from dwatune.planners.shared.footprint_cost import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
 OFF_MAP = -4.0

@@ -21,7 +21,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dwatune.planners.bfs import LazyGrids
 from dwatune.planners.dwa.critics.base import Batch, Critic, Tick
 from dwatune.planners.dwa.critics.map_grid import (
     OBSTACLE,
@@ -29,8 +28,9 @@ from dwatune.planners.dwa.critics.map_grid import (
     UNREACHABLE,
     dwa_map_grid_costs,
 )
-from dwatune.planners.grids import densify_plan, path_seeds
 from dwatune.planners.params import DWAParams
+from dwatune.planners.shared.bfs import LazyGrids
+from dwatune.planners.shared.grids import densify_plan, path_seeds
 from dwatune.types import F64, Costmap
 
 DBL_MAX = float(np.finfo(np.float64).max)

@@ -14,8 +14,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners._tp_footprint import _footprint_cost_above_kernel
-from dwatune.planners.footprint_cost import _world_to_cell_kernel
+from dwatune.planners.shared.footprint_cost import _world_to_cell_kernel
+from dwatune.planners.trajectory.footprint import _footprint_cost_above_kernel
 from dwatune.types import F64
 
 KEPT = 0

@@ -7,8 +7,8 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from dwatune.errors import PlannerError
-from dwatune.planners._tp_candidates import shortest_angular_distance
 from dwatune.planners.params import TrajectoryParams
+from dwatune.planners.trajectory.candidates import shortest_angular_distance
 from dwatune.types import F64
 
 _FLAGS = (

@@ -14,14 +14,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from dwatune.planners._tp_search import (
+from dwatune.planners.params import TrajectoryParams
+from dwatune.planners.trajectory.search import (
     GROUP_ESCAPE,
     GROUP_FORWARD,
     GROUP_HOLONOMIC,
     GROUP_IN_PLACE,
     GROUP_LATERAL,
 )
-from dwatune.planners.params import TrajectoryParams
 from dwatune.types import F64
 
 _LEADING_FLOAT = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)")

@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners._rollout_tp import (
+from dwatune.planners.shared.footprint_cost import _world_to_cell_kernel
+from dwatune.planners.trajectory.rollout import (
     DBL_MAX,
     KEPT,
     OSCILLATION,
@@ -25,7 +26,6 @@ from dwatune.planners._rollout_tp import (
     RULE,
     _tp_rollout_kernel,
 )
-from dwatune.planners.footprint_cost import _world_to_cell_kernel
 from dwatune.types import F64
 
 GROUP_FORWARD = 0

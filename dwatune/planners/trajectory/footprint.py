@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.footprint_cost import (
+from dwatune.planners.shared.footprint_cost import (
     _footprint_cost_kernel,
     _line_cost_kernel,
     _world_to_cell_kernel,

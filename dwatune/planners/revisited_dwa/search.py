@@ -16,14 +16,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners._rollout_tp import (
+from dwatune.planners.trajectory.footprint import BLOCK_SHIFT, _block_max_kernel
+from dwatune.planners.trajectory.rollout import (
     KEPT,
     NO_PATH,
     _tp_bound_kernel,
     _tp_rollout_kernel,
     _tp_steps_all_kernel,
 )
-from dwatune.planners._tp_footprint import BLOCK_SHIFT, _block_max_kernel
 from dwatune.types import F64, Costmap, SampleStatus
 
 NO_MOTION = int(SampleStatus.NO_MOTION)

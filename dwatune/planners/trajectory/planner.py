@@ -17,13 +17,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune.errors import PlannerError
-from dwatune.planners._rollout_tp import (
-    RETURNED_ESCAPE,
-    RETURNED_LATERAL,
-    _tp_rollout_kernel,
-    _tp_steps_all_kernel,
-)
-from dwatune.planners._tp_candidates import (
+from dwatune.planners.base import PlannerConfig
+from dwatune.planners.description import WindowDescription
+from dwatune.planners.params import TrajectoryParams
+from dwatune.planners.shared.footprint_cost import footprint_cells
+from dwatune.planners.shared.grids import densify_plan, goal_distance_grid, path_distance_grid
+from dwatune.planners.shared.plan import prune_plan, transform_plan
+from dwatune.planners.trajectory.candidates import (
     Window,
     candidates,
     parse_y_vels,
@@ -31,16 +31,16 @@ from dwatune.planners._tp_candidates import (
     sampling_window,
     shortest_angular_distance,
 )
-from dwatune.planners._tp_describe import trajectory_description
-from dwatune.planners._tp_footprint import BLOCK_SHIFT, _block_max_kernel
-from dwatune.planners._tp_search import GROUP_NAMES, _tp_search_kernel
-from dwatune.planners._tp_state import TPState
-from dwatune.planners.base import PlannerConfig
-from dwatune.planners.description import WindowDescription
-from dwatune.planners.footprint_cost import footprint_cells
-from dwatune.planners.grids import densify_plan, goal_distance_grid, path_distance_grid
-from dwatune.planners.params import TrajectoryParams
-from dwatune.planners.plan import prune_plan, transform_plan
+from dwatune.planners.trajectory.describe import trajectory_description
+from dwatune.planners.trajectory.footprint import BLOCK_SHIFT, _block_max_kernel
+from dwatune.planners.trajectory.rollout import (
+    RETURNED_ESCAPE,
+    RETURNED_LATERAL,
+    _tp_rollout_kernel,
+    _tp_steps_all_kernel,
+)
+from dwatune.planners.trajectory.search import GROUP_NAMES, _tp_search_kernel
+from dwatune.planners.trajectory.state import TPState
 from dwatune.types import F64, Costmap, Decision, DecisionStatus, PlannerInput, SampleSet
 
 _ZERO = np.zeros(3)

@@ -4,9 +4,9 @@ The control cycle is TrajectoryPlannerROS's (plan transform and pruning, goal ch
 rotate to goal, oscillation flags, escape state): this planner is a
 :class:`~dwatune.planners.trajectory.TrajectoryPlanner` whose findBestPath is replaced. The new
 findBestPath builds the path grid as the original does and the goal grid along the plan
-(:mod:`._revisited_goal`), computes the tick's limits and the 3-D (vx, vy, w) loop
-(:mod:`._revisited_window`), and rolls every moving sample out with TrajectoryPlanner's
-forward simulation and cost (:mod:`._revisited_search`). Nothing else is searched: no
+(:mod:`.goal`), computes the tick's limits and the 3-D (vx, vy, w) loop
+(:mod:`.window`), and rolls every moving sample out with TrajectoryPlanner's
+forward simulation and cost (:mod:`.search`). Nothing else is searched: no
 holonomic extras, in-place, lateral or blind escape block. When no sample is legal the command
 is zero and the next tick escapes (halved limits, doubled counts, backward motion searched);
 escaping ends as TrajectoryPlanner's does. The oscillation flags are updated as after
@@ -26,23 +26,23 @@ from typing import Any, ClassVar
 import numpy as np
 
 from dwatune.errors import PlannerError
-from dwatune.planners._revisited_describe import revisited_description
-from dwatune.planners._revisited_goal import along_plan_goal_grid
-from dwatune.planners._revisited_search import SearchResult, search
-from dwatune.planners._revisited_window import (
+from dwatune.planners.base import PlannerConfig
+from dwatune.planners.description import WindowDescription
+from dwatune.planners.params import RevisitedParams, TrajectoryParams
+from dwatune.planners.revisited_dwa.describe import revisited_description
+from dwatune.planners.revisited_dwa.goal import along_plan_goal_grid
+from dwatune.planners.revisited_dwa.search import SearchResult, search
+from dwatune.planners.revisited_dwa.window import (
     ADMISSIBLE_SETS,
     RevisitedLimits,
     RevisitedSamples,
     sample_velocities,
     tick_limits,
 )
-from dwatune.planners._tp_candidates import Window, quat_yaw
-from dwatune.planners.base import PlannerConfig
-from dwatune.planners.description import WindowDescription
-from dwatune.planners.footprint_cost import footprint_cells
-from dwatune.planners.grids import densify_plan, path_distance_grid
-from dwatune.planners.params import RevisitedParams, TrajectoryParams
-from dwatune.planners.trajectory import TrajectoryPlanner, _f32, _Search
+from dwatune.planners.shared.footprint_cost import footprint_cells
+from dwatune.planners.shared.grids import densify_plan, path_distance_grid
+from dwatune.planners.trajectory.candidates import Window, quat_yaw
+from dwatune.planners.trajectory.planner import TrajectoryPlanner, _f32, _Search
 from dwatune.types import F64, Costmap, Decision, PlannerInput, SampleSet
 
 GROUP_NAMES = ("window", "escape")
