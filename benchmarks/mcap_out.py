@@ -24,7 +24,6 @@ from typing import Any
 
 import numpy as np
 from mcap.reader import make_reader
-from rich.console import Console
 from rich.table import Table
 
 HERE = Path(__file__).resolve().parent
@@ -32,6 +31,7 @@ sys.path[:0] = [str(HERE), str(HERE.parent)]
 
 from read import write  # noqa: E402
 
+from dwatune.cli._common import stdout  # noqa: E402
 from dwatune.replay import TickResult, prepare_replay  # noqa: E402
 from dwatune.replay.mcap_out import McapSink  # noqa: E402
 from dwatune.types import SampleStatus  # noqa: E402
@@ -111,7 +111,7 @@ def main() -> None:
 
 def measure(folder: Path, args: argparse.Namespace) -> bool:
     """Run and print the measurements in ``folder``; True if both sinks wrote the same."""
-    con = Console()
+    con = stdout  # the CLI's console: whole lines in a pipe, the terminal's width on one
     path = folder / "robot.mcap"
     write(path, "mcap", args.seconds)
     profiles = [] if args.profile is None else [args.profile]

@@ -32,6 +32,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from dwatune.cli._common import stdout
+
 HERE = Path(__file__).resolve().parent
 
 
@@ -120,7 +122,7 @@ def main() -> None:
         run = configs_child if args.configs else child
         print(json.dumps(run(args.child, args.planner, profile)))
         return
-    con = Console()
+    con = stdout  # the CLI's console: whole lines in a pipe, the terminal's width on one
     folder = args.keep or Path(tempfile.mkdtemp(prefix="dwatune-bench-"))
     folder.mkdir(parents=True, exist_ok=True)
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
