@@ -36,13 +36,15 @@ def chosen_terms(samples: SampleSet) -> dict[str, dict[str, float | None]]:
 
 
 def samples_to_dict(samples: SampleSet, rollouts: bool = False) -> dict[str, Any]:
-    """Return every sample as columns (statuses by name), plus the chosen rollout."""
+    """Return every sample as columns (statuses by name, and the limit or critic that rejected
+    each: ``reason``, ``"kept"`` for kept samples), plus the chosen rollout."""
     names = [SampleStatus(int(s)).name.lower() for s in samples.status]
     out: dict[str, Any] = {
         "vx": samples.vx.tolist(),
         "vy": samples.vy.tolist(),
         "omega": samples.omega.tolist(),
         "status": names,
+        "reason": [samples.reason_names[int(r)] for r in samples.reasons()],
         "group": [samples.group_names[int(g)] for g in samples.group],
         "total": [_num(t) for t in samples.total],
         "terms": {
@@ -79,6 +81,7 @@ def decision_to_dict(
     if s is not None:
         out["samples_tried"] = len(s)
         out["sample_counts"] = status_counts(s)
+        out["rejected_by"] = s.rejection_counts()
         out["chosen_index"] = s.chosen
         out["chosen_sample"] = (
             None

@@ -167,3 +167,22 @@ def test_a_module_without_the_class_is_a_planner_error(tmp_path):
 
 def test_plugin_class_satisfies_the_protocol():
     assert load_planner(PLUGIN) is StraightPlanner
+
+
+def test_json_samples_name_what_rejected_each_one(tmp_path):
+    # A wall across the robot's way: dwa's obstacle critic rejects the samples that reach it.
+    grid = free()
+    grid[:, 61:64] = 254
+    path = write_tick(tmp_path, grid, velocity=[0.3, 0.0, 0.0])
+    result = run("tick", path, "--planner", "dwa", "--json", "--samples")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    reasons = data["samples"]["reason"]
+    assert len(reasons) == data["samples_tried"]
+    kept = [r for r, s in zip(reasons, data["samples"]["status"], strict=True) if s == "kept"]
+    assert kept
+    assert set(kept) == {"kept"}
+    assert data["rejected_by"]["collision"] > 0
+    tally = {name: reasons.count(name) for name in set(reasons) - {"kept"}}
+    assert tally == {k: v for k, v in data["rejected_by"].items() if v}
+    assert sum(data["rejected_by"].values()) + len(kept) == data["samples_tried"]
