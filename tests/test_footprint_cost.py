@@ -7,11 +7,8 @@ from hypothesis import strategies as st
 
 from dwatune.footprint import Footprint
 from dwatune.planners.shared.footprint_cost import footprint_cells, footprint_cost, footprint_costs
-from dwatune.planners.trajectory.footprint import (
-    BLOCK_SHIFT,
-    _block_max_kernel,
-    _footprint_cost_above_kernel,
-)
+from dwatune.planners.shared.raster import _block_max_kernel
+from dwatune.planners.trajectory.footprint import BLOCK_SHIFT, _footprint_cost_above_kernel
 from dwatune.types import Costmap
 from tests.reference import footprint_cost as ref
 

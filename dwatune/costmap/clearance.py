@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from dwatune._jit import kernel
 from dwatune.footprint import Footprint
 from dwatune.planners.shared.footprint_cost import footprint_costs
+from dwatune.planners.shared.raster import _world_to_cell_kernel
 from dwatune.types import Costmap
 
 F64 = NDArray[np.float64]
@@ -140,7 +141,8 @@ def _distance_kernel(data: NDArray[np.uint8], res: float, out: F64) -> None:
 
 @kernel
 def _clearance_kernel(metres: F64, res: float, ox: float, oy: float, pts: F64, poses: F64) -> float:
-    """The smallest ``metres`` cell under any outline point at any pose; NaN if none is on."""
+    """The smallest ``metres`` cell under any outline point at any pose; NaN if none is on
+    (a NaN point is off the map)."""
     size_y, size_x = metres.shape
     best = np.inf
     seen = False
@@ -150,12 +152,11 @@ def _clearance_kernel(metres: F64, res: float, ox: float, oy: float, pts: F64, p
         for i in range(pts.shape[0]):
             x = poses[k, 0] + c * pts[i, 0] - s * pts[i, 1]
             y = poses[k, 1] + s * pts[i, 0] + c * pts[i, 1]
-            mx = np.floor((x - ox) / res)
-            my = np.floor((y - oy) / res)
-            if mx < 0 or my < 0 or mx >= size_x or my >= size_y:
+            mx, my = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
+            if mx < 0:
                 continue
             seen = True
-            value = metres[int(my), int(mx)]
+            value = metres[my, mx]
             if value < best:
                 best = value
     return best if seen else np.nan

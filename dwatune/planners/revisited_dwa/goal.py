@@ -19,8 +19,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.shared.footprint_cost import _world_to_cell_kernel
 from dwatune.planners.shared.grids import propagate_distances
+from dwatune.planners.shared.raster import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
 I64 = NDArray[np.int64]

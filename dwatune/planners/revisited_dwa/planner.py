@@ -43,6 +43,7 @@ from dwatune.planners.shared.footprint_cost import footprint_cells
 from dwatune.planners.shared.grids import densify_plan, path_distance_grid
 from dwatune.planners.trajectory.candidates import Window, quat_yaw
 from dwatune.planners.trajectory.planner import TrajectoryPlanner, _f32, _Search
+from dwatune.planners.trajectory.scene import RolloutConfig, rollout_config
 from dwatune.types import F64, Costmap, Decision, PlannerInput, SampleSet
 
 GROUP_NAMES = ("window", "escape")
@@ -91,11 +92,16 @@ def limits_extras(lim: RevisitedLimits) -> dict[str, Any]:
 
 
 def _sample_set(
-    smp: RevisitedSamples, found: SearchResult, lim: RevisitedLimits, cfg: F64, heading: bool
+    smp: RevisitedSamples,
+    found: SearchResult,
+    lim: RevisitedLimits,
+    cfg: RolloutConfig,
+    heading: bool,
 ) -> SampleSet:
     """Every sample of the loop in order, with TrajectoryPlanner's cost terms and scales."""
     ncols = 4 if heading else 3
-    scales = [*cfg[[7, 8, 9]].tolist(), *([0.3] if heading else [])]
+    scales = [cfg.path_distance_bias, cfg.goal_distance_bias, cfg.occdist_scale]
+    scales += [0.3] if heading else []
     return SampleSet(
         vx=smp.vx,
         vy=smp.vy,
@@ -181,10 +187,10 @@ class RevisitedDWAPlanner(TrajectoryPlanner):
         lim = tick_limits(p, vel, goal_distance, st.escaping, self._h)
         smp = sample_velocities(lim, p)
         samples = np.column_stack([smp.vx, smp.vy, smp.omega])
-        cfg = self._cfg(costmap, plan)
+        cfg = rollout_config(self._p, costmap, plan)
         found = search(
             costmap, vertices, path_grid, goal_grid, plan, np.array([x, y, th]), vel, cfg,
-            self._flags, samples, smp.moving, self._keep, self._threads,
+            samples, smp.moving, self._keep, self._threads,
         )  # fmt: skip
         t2 = time.perf_counter()
 

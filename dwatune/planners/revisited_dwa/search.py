@@ -1,7 +1,7 @@
 """Revisited DWA's search: every sample of the 3-D loop rolled out and scored (planners.md 6).
 
 Each moving sample is simulated and scored by TrajectoryPlanner's generateTrajectory
-(:func:`dwatune.planners._rollout_tp._tp_rollout_kernel`); dead-band samples are skipped. The
+(:func:`dwatune.planners.trajectory.rollout._tp_rollout_kernel`); dead-band samples are skipped. The
 best is the first sample of least cost among the legal ones (cost >= 0), as the original's
 ``cost < best`` comparison in loop order keeps it. There are no other candidate blocks.
 """
@@ -16,13 +16,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.trajectory.footprint import BLOCK_SHIFT, _block_max_kernel
+from dwatune.planners.shared.raster import _block_max_kernel
+from dwatune.planners.trajectory.footprint import BLOCK_SHIFT
 from dwatune.planners.trajectory.rollout import (
     KEPT,
     NO_PATH,
     _tp_bound_kernel,
     _tp_rollout_kernel,
     _tp_steps_all_kernel,
+)
+from dwatune.planners.trajectory.scene import (
+    RolloutConfig,
+    RolloutMap,
+    SearchBuffers,
+    rollout_map,
 )
 from dwatune.types import F64, Costmap, SampleStatus
 
@@ -32,35 +39,20 @@ SKIPPED = int(SampleStatus.SKIPPED)
 
 @kernel
 def _revisited_search_kernel(
-    data: NDArray[np.uint8],
-    res: float,
-    ox: float,
-    oy: float,
-    fx: F64,
-    fy: F64,
-    block_max: NDArray[np.uint8],
-    path_grid: F64,
-    goal_grid: F64,
-    plan_xy: F64,
+    m: RolloutMap,
+    cfg: RolloutConfig,
     start: F64,
     vel: F64,
-    cfg: F64,
-    flags: NDArray[np.bool_],
     samples: F64,
     moving: NDArray[np.bool_],
-    offsets: NDArray[np.int64],
-    buf: F64,
-    status: NDArray[np.int8],
-    total: F64,
-    terms: F64,
-    npts: NDArray[np.int64],
-    best_traj: F64,
+    out: SearchBuffers,
     prune: bool,
 ) -> tuple[int, float]:
     """Roll out the samples; return (best index or -1, its cost).
 
-    Sample i's rollout is written to ``buf`` from row ``offsets[i]`` (all offsets 0 keep only
-    the best, copied to ``best_traj``); ``terms`` rows get the raw cost terms of legal samples.
+    Sample i's rollout is written to ``out.buf`` from row ``out.offsets[i]`` (all offsets 0 keep
+    only the best, copied to ``out.best_traj``); ``out.terms`` rows get the raw cost terms of
+    legal samples.
 
     Without ``prune`` every moving sample is rolled out in order. With it, each one's least
     possible cost is found first (its poses and the distances its cost takes, occ_cost 0:
@@ -69,6 +61,8 @@ def _revisited_search_kernel(
     beat the best (a lower cost, or the same cost at a lower index, as the loop in order
     keeps the first least cost): those are SKIPPED. The best is the in-order loop's.
     """
+    offsets, buf, status, total = out.offsets, out.buf, out.status, out.total
+    terms, npts, best_traj = out.terms, out.npts, out.best_traj
     nsamp = samples.shape[0]
     row = np.empty(4, dtype=np.float64)
     low = np.full(nsamp, math.inf)
@@ -85,10 +79,9 @@ def _revisited_search_kernel(
         # does, the same way (with heading_scoring a missing path is looked up only at some
         # poses, so that case is not shared).
         cost, st, n = _tp_rollout_kernel(
-            data, res, ox, oy, fx, fy, block_max, path_grid, goal_grid, plan_xy, start, vel,
-            samples[first], cfg, flags, buf[offsets[first] :], row, math.inf,
-        )  # fmt: skip
-        if n == 0 and st != KEPT and (st != NO_PATH or not flags[0]):
+            m, cfg, start, vel, samples[first], buf[offsets[first] :], row, math.inf
+        )
+        if n == 0 and st != KEPT and (st != NO_PATH or not cfg.heading_scoring):
             for i in range(nsamp):
                 if moving[i]:
                     status[i] = st
@@ -99,10 +92,7 @@ def _revisited_search_kernel(
         update = np.empty(longest, dtype=np.bool_)
         for i in range(nsamp):
             if moving[i]:
-                low[i] = _tp_bound_kernel(
-                    path_grid, goal_grid, res, ox, oy, start, vel, samples[i], cfg, flags, buf,
-                    trig, update,
-                )  # fmt: skip
+                low[i] = _tp_bound_kernel(m, cfg, start, vel, samples[i], buf, trig, update)
         order = np.argsort(low, kind="mergesort")  # ties keep the loop's order
     else:
         order = np.arange(nsamp)
@@ -123,10 +113,7 @@ def _revisited_search_kernel(
                 # an earlier sample wins a tie
                 bound = best_cost if i > best else np.nextafter(best_cost, math.inf)
         traj = buf[offsets[i] :]
-        cost, st, n = _tp_rollout_kernel(
-            data, res, ox, oy, fx, fy, block_max, path_grid, goal_grid, plan_xy, start, vel,
-            samples[i], cfg, flags, traj, row, bound,
-        )  # fmt: skip
+        cost, st, n = _tp_rollout_kernel(m, cfg, start, vel, samples[i], traj, row, bound)
         npts[i] = n
         status[i] = st
         if st != KEPT:
@@ -168,8 +155,7 @@ def search(
     plan: F64,
     start: F64,
     velocity: F64,
-    cfg: F64,
-    flags: NDArray[np.bool_],
+    cfg: RolloutConfig,
     samples: F64,
     moving: NDArray[np.bool_],
     keep_rollouts: bool = False,
@@ -177,27 +163,20 @@ def search(
 ) -> SearchResult:
     """Roll out and score ``samples`` (N, 3) from ``start`` (x, y, th) moving at ``velocity``.
 
-    ``cfg`` and ``flags`` are TrajectoryPlanner's rollout configuration (see
-    ``_tp_rollout_kernel``); ``moving`` False marks the dead-band samples, never rolled out.
+    ``cfg`` is TrajectoryPlanner's rollout configuration (:mod:`dwatune.planners.trajectory.
+    scene`); ``moving`` False marks the dead-band samples, never rolled out.
     ``threads`` > 1 splits the samples into chunks searched in parallel threads; the result does
     not depend on it. Without ``keep_rollouts`` the samples whose least possible cost cannot
     beat the best are SKIPPED, and a legal sample found unable to win on the way is not costed
     (status KEPT, total and occ_cost NaN); with it every sample is rolled out and costed.
     """
-    shape = costmap.data.shape
-    if path_grid.shape != shape or goal_grid.shape != shape:
-        msg = (
-            f"grids must have the costmap's shape {shape}, got {path_grid.shape} {goal_grid.shape}"
-        )
-        raise ValueError(msg)
     smp = np.ascontiguousarray(samples, dtype=np.float64)
     mov = np.ascontiguousarray(moving, dtype=np.bool_)
     if smp.ndim != 2 or smp.shape[1] != 3 or mov.shape != (smp.shape[0],):
         msg = f"samples must be (N, 3) with N moving flags, got {smp.shape} {mov.shape}"
         raise ValueError(msg)
-    heading = bool(flags[0])
     n = smp.shape[0]
-    steps = _tp_steps_all_kernel(smp, cfg, heading) if n else np.zeros(0, dtype=np.int64)
+    steps = _tp_steps_all_kernel(smp, cfg) if n else np.zeros(0, dtype=np.int64)
     steps = np.where(mov, steps, 0)
     offsets = np.zeros(n + 1, dtype=np.int64)
     longest = max(1, int(steps.max()) if n else 1)
@@ -210,27 +189,21 @@ def search(
     total = np.full(n, np.nan)
     terms = np.full((n, 4), np.nan)
     npts = np.zeros(n, dtype=np.int64)
-    v = np.ascontiguousarray(footprint, dtype=np.float64)
     data = np.ascontiguousarray(costmap.data)
     block_max = _block_max_kernel(data, BLOCK_SHIFT)
-    fixed = (
-        data, costmap.resolution, costmap.origin_x, costmap.origin_y,
-        np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]), block_max,
-        np.ascontiguousarray(path_grid, dtype=np.float64),
-        np.ascontiguousarray(goal_grid, dtype=np.float64),
-        np.ascontiguousarray(plan[:, :2], dtype=np.float64),
-        np.ascontiguousarray(start, dtype=np.float64),
-        np.ascontiguousarray(velocity, dtype=np.float64),
-        cfg, flags,
-    )  # fmt: skip
+    m = rollout_map(costmap, footprint, block_max, path_grid, goal_grid, plan)
+    start_v = np.ascontiguousarray(start, dtype=np.float64)
+    vel_v = np.ascontiguousarray(velocity, dtype=np.float64)
 
     def run(lo: int, hi: int) -> tuple[int, float, F64]:
         own = buf if keep_rollouts else np.empty((longest, 3))
         traj = np.empty((longest, 3))
+        out = SearchBuffers(
+            offsets[lo:hi], own, status[lo:hi], total[lo:hi], terms[lo:hi], npts[lo:hi], traj
+        )
         b, c = _revisited_search_kernel(
-            *fixed, smp[lo:hi], mov[lo:hi], offsets[lo:hi], own,
-            status[lo:hi], total[lo:hi], terms[lo:hi], npts[lo:hi], traj, not keep_rollouts,
-        )  # fmt: skip
+            m, cfg, start_v, vel_v, smp[lo:hi], mov[lo:hi], out, not keep_rollouts
+        )
         return (lo + b if b >= 0 else -1), c, traj
 
     chunks = max(1, min(threads, n // 256))

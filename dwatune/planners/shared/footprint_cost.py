@@ -1,8 +1,8 @@
 """The footprint check of base_local_planner (CostmapModel) and the footprint's cells.
 
-One world-to-cell rule everywhere (costmap_2d worldToMap): off the map if ``w < origin``, else the
-cell is ``int((w - origin) / res)``, off the map if ``>= size``. Vertices are placed as the
-original's WorldModel places them: ``x + (vx cos th - vy sin th)``, ``y + (vx sin th + vy cos th)``.
+Cells and lines are :mod:`.raster`'s (costmap_2d's worldToMap, Bresenham). Vertices are placed
+as the original's WorldModel places them: ``x + (vx cos th - vy sin th)``,
+``y + (vx sin th + vy cos th)``.
 
 Footprint cost (planners.md section 1): the robot centre off the map gives -3; fewer than 3
 vertices check only the centre cell (255: -2, 254 or 253: -1, else its cost); otherwise every
@@ -19,54 +19,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
+from dwatune.planners.shared.raster import (
+    _line_cells_kernel,
+    _line_cost_kernel,
+    _world_to_cell_kernel,
+)
 from dwatune.types import F64, Costmap
 
 I64 = NDArray[np.int64]
-
-
-@kernel
-def _world_to_cell_kernel(
-    wx: float, wy: float, origin_x: float, origin_y: float, res: float, size_x: int, size_y: int
-) -> tuple[int, int]:
-    """Return ``(mx, my)``, or ``(-1, -1)`` off the map (NaN counts as off the map)."""
-    if wx < origin_x or wy < origin_y:
-        return -1, -1
-    fx = (wx - origin_x) / res
-    fy = (wy - origin_y) / res
-    if not (fx < size_x and fy < size_y):
-        return -1, -1
-    return int(fx), int(fy)
-
-
-@kernel
-def _line_cost_kernel(data: NDArray[np.uint8], x0: int, y0: int, x1: int, y1: int) -> int:
-    """Bresenham from (x0, y0) to (x1, y1), both ends included.
-
-    Returns -2 at the first 255 cell, -1 at the first 254 cell, else the largest cost.
-    """
-    dx = abs(x1 - x0)
-    dy = abs(y1 - y0)
-    sx = 1 if x1 >= x0 else -1
-    sy = 1 if y1 >= y0 else -1
-    if dx >= dy:
-        mx, my, nx, ny, den, add = sx, 0, 0, sy, dx, dy
-    else:
-        mx, my, nx, ny, den, add = 0, sy, sx, 0, dy, dx
-    num = den // 2
-    x = x0
-    y = y0
-    best = 0
-    for _ in range(den + 1):
-        c = data[y, x]
-        if c >= 254:
-            return -2 if c == 255 else -1
-        best = max(best, c)
-        num += add
-        carry = 1 if num >= den else 0  # branch-free: the minor steps are irregular
-        num -= carry * den
-        x += mx + carry * nx
-        y += my + carry * ny
-    return best
 
 
 @kernel
@@ -142,35 +102,6 @@ def _footprint_costs_kernel(
             data, resolution, origin_x, origin_y, fx, fy, poses[p, 0], poses[p, 1], poses[p, 2]
         )
     return out
-
-
-@kernel
-def _line_cells_kernel(buf: I64, n: int, x0: int, y0: int, x1: int, y1: int) -> int:
-    """Append the Bresenham cells of one edge (both ends) to ``buf`` from row ``n``."""
-    dx = abs(x1 - x0)
-    dy = abs(y1 - y0)
-    sx = 1 if x1 >= x0 else -1
-    sy = 1 if y1 >= y0 else -1
-    if dx >= dy:
-        xa, ya, xb, yb = 0, sy, sx, 0
-        den, num, add, npix = dx, dx // 2, dy, dx
-    else:
-        xa, ya, xb, yb = sx, 0, 0, sy
-        den, num, add, npix = dy, dy // 2, dx, dy
-    x = x0
-    y = y0
-    for _ in range(npix + 1):
-        buf[n, 0] = x
-        buf[n, 1] = y
-        n += 1
-        num += add
-        if num >= den:
-            num -= den
-            x += xa
-            y += ya
-        x += xb
-        y += yb
-    return n
 
 
 @kernel

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from dwatune._jit import kernel
 from dwatune.planners.shared.bfs import LazyGrids
-from dwatune.planners.shared.footprint_cost import _world_to_cell_kernel
+from dwatune.planners.shared.raster import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
 BoolGrid = NDArray[np.bool_]

@@ -14,31 +14,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.shared.footprint_cost import (
-    _footprint_cost_kernel,
-    _line_cost_kernel,
-    _world_to_cell_kernel,
-)
+from dwatune.planners.shared.footprint_cost import _footprint_cost_kernel
+from dwatune.planners.shared.raster import _line_cost_kernel, _world_to_cell_kernel
 from dwatune.types import F64
 
 BLOCK_SHIFT = 2
-
-
-@kernel
-def _block_max_kernel(data: NDArray[np.uint8], shift: int) -> NDArray[np.uint8]:
-    """The maximum of each ``2^shift`` square block of ``data`` (edge blocks clipped)."""
-    size_y, size_x = data.shape
-    by = (size_y + (1 << shift) - 1) >> shift
-    bx = (size_x + (1 << shift) - 1) >> shift
-    out = np.zeros((by, bx), dtype=np.uint8)
-    for y in range(size_y):
-        row = y >> shift
-        for x in range(size_x):
-            c = data[y, x]
-            col = x >> shift
-            if c > out[row, col]:
-                out[row, col] = c
-    return out
 
 
 @kernel

@@ -23,6 +23,7 @@ from dwatune.planners.params import TrajectoryParams
 from dwatune.planners.shared.footprint_cost import footprint_cells
 from dwatune.planners.shared.grids import densify_plan, goal_distance_grid, path_distance_grid
 from dwatune.planners.shared.plan import prune_plan, transform_plan
+from dwatune.planners.shared.raster import block_max as block_maxima
 from dwatune.planners.trajectory.candidates import (
     Window,
     candidates,
@@ -32,13 +33,14 @@ from dwatune.planners.trajectory.candidates import (
     shortest_angular_distance,
 )
 from dwatune.planners.trajectory.describe import trajectory_description
-from dwatune.planners.trajectory.footprint import BLOCK_SHIFT, _block_max_kernel
+from dwatune.planners.trajectory.footprint import BLOCK_SHIFT
 from dwatune.planners.trajectory.rollout import (
     RETURNED_ESCAPE,
     RETURNED_LATERAL,
-    _tp_rollout_kernel,
-    _tp_steps_all_kernel,
+    rollout,
+    step_counts,
 )
+from dwatune.planners.trajectory.scene import SearchBuffers, rollout_config, rollout_map
 from dwatune.planners.trajectory.search import GROUP_NAMES, _tp_search_kernel
 from dwatune.planners.trajectory.state import TPState
 from dwatune.types import F64, Costmap, Decision, DecisionStatus, PlannerInput, SampleSet
@@ -93,11 +95,7 @@ class TrajectoryPlanner:
         self._config = config
         self._keep = keep_rollouts
         self._h = config.sim_period
-        v = config.footprint.vertices
-        self._fx = np.ascontiguousarray(v[:, 0])
-        self._fy = np.ascontiguousarray(v[:, 1])
         self._y_vels = parse_y_vels(p.y_vels)
-        self._flags = np.array([p.heading_scoring, p.simple_attractor], dtype=np.bool_)
         self.state = TPState()
 
     def get_state(self) -> dict[str, Any]:
@@ -175,15 +173,12 @@ class TrajectoryPlanner:
     ) -> float:  # fmt: skip
         """TrajectoryPlanner::scoreTrajectory of ``cmd`` from the double-precision pose."""
         vel = np.array([inp.velocity[0], inp.velocity[1], quat_yaw(float(inp.velocity[2]))])
-        n = int(_tp_steps_all_kernel(np.array([cmd]), self._cfg(inp.costmap, plan),
-                                     self._p.heading_scoring)[0])  # fmt: skip
-        cost, _, _ = _tp_rollout_kernel(
-            search.data, inp.costmap.resolution, inp.costmap.origin_x, inp.costmap.origin_y,
-            self._fx, self._fy, search.block_max, search.path_grid, search.goal_grid,
-            np.ascontiguousarray(plan[:, :2]), np.array([x, y, yaw]), vel, np.array(cmd),
-            self._cfg(inp.costmap, plan), self._flags, np.empty((n, 3)), np.empty(4), math.inf,
+        m = rollout_map(
+            inp.costmap, self._config.footprint.vertices, search.block_max, search.path_grid,
+            search.goal_grid, plan,
         )  # fmt: skip
-        return float(cost)
+        cfg = rollout_config(self._p, inp.costmap, plan)
+        return rollout(m, cfg, np.array([x, y, yaw]), vel, np.array(cmd)).cost
 
     def _stop(
         self, inp: PlannerInput, plan: F64, search: _Search, x: float, y: float, yaw: float
@@ -235,16 +230,6 @@ class TrajectoryPlanner:
 
     # -- findBestPath -----------------------------------------------------------------------
 
-    def _cfg(self, costmap: Costmap, plan: F64) -> F64:
-        p = self._p
-        scale = costmap.resolution if p.meter_scoring else 1.0
-        return np.array([
-            p.acc_lim_x, p.acc_lim_y, p.acc_lim_theta, p.sim_time, p.sim_granularity,
-            p.angular_sim_granularity, p.heading_scoring_timestep, p.path_distance_bias * scale,
-            p.goal_distance_bias * scale, p.occdist_scale,
-            float(costmap.size_x * costmap.size_y), float(plan[-1, 0]), float(plan[-1, 1]),
-        ])  # fmt: skip
-
     def _find_best_path(self, costmap: Costmap, plan: F64, pose: F64, velocity: F64) -> _Search:
         p = self._p
         x, y, th = _f32(pose[0]), _f32(pose[1]), _f32(quat_yaw(float(pose[2])))
@@ -257,12 +242,15 @@ class TrajectoryPlanner:
         goal_grid, _ = goal_distance_grid(costmap, dense, None)
 
         data = np.ascontiguousarray(costmap.data)
-        block_max = _block_max_kernel(data, BLOCK_SHIFT)
+        block_max = block_maxima(data, BLOCK_SHIFT)
         st = self.state
         win = sampling_window(p, self._h, x, y, vx, w, (float(plan[-1, 0]), float(plan[-1, 1])))
         samples, raw_w, group = candidates(p, win, st.escaping, self._y_vels)
-        cfg = self._cfg(costmap, plan)
-        steps = _tp_steps_all_kernel(samples, cfg, p.heading_scoring)
+        cfg = rollout_config(p, costmap, plan)
+        m = rollout_map(
+            costmap, self._config.footprint.vertices, block_max, path_grid, goal_grid, plan
+        )
+        steps = step_counts(samples, cfg)
         ncand = samples.shape[0]
         if self._keep:
             offsets = np.zeros(ncand + 1, dtype=np.int64)
@@ -278,12 +266,10 @@ class TrajectoryPlanner:
         best_traj = np.empty((int(steps.max()), 3))
         stuck = np.array([st.stuck_left, st.stuck_right, st.stuck_left_strafe,
                           st.stuck_right_strafe], dtype=np.bool_)  # fmt: skip
+        out = SearchBuffers(offsets, buf, status, total, terms, npts, best_traj)
         tried, best, returned, best_cost = _tp_search_kernel(
-            data, costmap.resolution, costmap.origin_x, costmap.origin_y,
-            self._fx, self._fy, block_max, path_grid, goal_grid, np.ascontiguousarray(plan[:, :2]),
-            np.array([x, y, th]), np.array([vx, vy, w]), cfg, self._flags, samples, raw_w, group,
-            win.dw, p.heading_lookahead, stuck, offsets, buf, status, total, terms, npts,
-            best_traj, not self._keep,
+            m, cfg, np.array([x, y, th]), np.array([vx, vy, w]), samples, raw_w, group, win.dw,
+            p.heading_lookahead, stuck, out, not self._keep,
         )  # fmt: skip
 
         best_sample = samples[best] if best >= 0 else None
@@ -294,7 +280,8 @@ class TrajectoryPlanner:
         commanded = best_sample is not None and best_cost >= 0.0
         ncols = 4 if p.heading_scoring else 3
         names = ("path_dist", "goal_dist", "occ_cost", "heading_diff")[:ncols]
-        scales = cfg[[7, 8, 9]].tolist() + ([0.3] if p.heading_scoring else [])
+        scales = [cfg.path_distance_bias, cfg.goal_distance_bias, cfg.occdist_scale]
+        scales += [0.3] if p.heading_scoring else []
         rollouts = None
         if self._keep:
             rollouts = tuple(buf[offsets[i] : offsets[i] + npts[i]].copy() for i in range(tried))

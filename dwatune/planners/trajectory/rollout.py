@@ -9,13 +9,15 @@ stops where the original returns. Statuses are :class:`dwatune.types.SampleStatu
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.shared.footprint_cost import _world_to_cell_kernel
+from dwatune.planners.shared.raster import _line_clear_kernel, _world_to_cell_kernel
 from dwatune.planners.trajectory.footprint import _footprint_cost_above_kernel
+from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap
 from dwatune.types import F64
 
 KEPT = 0
@@ -44,16 +46,10 @@ def _normalize_angle_kernel(a: float) -> float:
 
 
 @kernel
-def _tp_steps_kernel(
-    vx_s: float,
-    vy_s: float,
-    w_s: float,
-    sim_time: float,
-    sim_granularity: float,
-    angular_sim_granularity: float,
-    heading_scoring: bool,
-) -> int:
+def _tp_steps_kernel(vx_s: float, vy_s: float, w_s: float, cfg: RolloutConfig) -> int:
     """The step count of one sample (the angular term is not multiplied by sim_time)."""
+    sim_time, heading_scoring = cfg.sim_time, cfg.heading_scoring
+    sim_granularity, angular_sim_granularity = cfg.sim_granularity, cfg.angular_sim_granularity
     if heading_scoring:
         n = int(sim_time / sim_granularity + 0.5)
     else:
@@ -63,54 +59,17 @@ def _tp_steps_kernel(
 
 
 @kernel
-def _tp_line_clear_kernel(data: NDArray[np.uint8], x0: int, y0: int, x1: int, y1: int) -> bool:
-    """TrajectoryPlanner::lineCost >= 0: no 253, 254 or 255 cell on the Bresenham line."""
-    dx = abs(x1 - x0)
-    dy = abs(y1 - y0)
-    sx = 1 if x1 >= x0 else -1
-    sy = 1 if y1 >= y0 else -1
-    if dx >= dy:
-        xa, ya, xb, yb = 0, sy, sx, 0
-        den, num, add, npix = dx, dx // 2, dy, dx
-    else:
-        xa, ya, xb, yb = sx, 0, 0, sy
-        den, num, add, npix = dy, dy // 2, dx, dy
-    x = x0
-    y = y0
-    for _ in range(npix + 1):
-        c = data[y, x]
-        if c == 253 or c == 254 or c == 255:
-            return False
-        num += add
-        if num >= den:
-            num -= den
-            x += xa
-            y += ya
-        x += xb
-        y += yb
-    return True
-
-
-@kernel
 def _tp_heading_diff_kernel(
-    data: NDArray[np.uint8],
-    res: float,
-    ox: float,
-    oy: float,
-    plan_xy: F64,
-    cell_x: int,
-    cell_y: int,
-    x: float,
-    y: float,
-    heading: float,
+    m: RolloutMap, cell_x: int, cell_y: int, x: float, y: float, heading: float
 ) -> float:
     """|angle| from ``heading`` to the farthest plan cell in clear line of sight, else DBL_MAX."""
+    data, res, ox, oy, plan_xy = m.data, m.resolution, m.origin_x, m.origin_y, m.plan_xy
     size_y, size_x = data.shape
     for i in range(plan_xy.shape[0] - 1, -1, -1):
         gx_c, gy_c = _world_to_cell_kernel(
             plan_xy[i, 0], plan_xy[i, 1], ox, oy, res, size_x, size_y
         )
-        if gx_c >= 0 and _tp_line_clear_kernel(data, cell_x, cell_y, gx_c, gy_c):
+        if gx_c >= 0 and _line_clear_kernel(data, cell_x, cell_y, gx_c, gy_c):
             gx = ox + (gx_c + 0.5) * res
             gy = oy + (gy_c + 0.5) * res
             return abs(_normalize_angle_kernel(math.atan2(gy - y, gx - x) - heading))
@@ -140,10 +99,11 @@ def _ramp_kernel(vg: float, vi: float, a_max: float, dt: float) -> float:
 
 @kernel
 def _tp_cost_kernel(
-    heading_scoring: bool, c_o: float, b_p: float, b_g: float, occ: float, path_dist: float,
-    goal_dist: float, heading_diff: float,
-) -> float:  # fmt: skip
-    """generateTrajectory's cost expression (non-decreasing in ``occ`` for ``c_o >= 0``)."""
+    cfg: RolloutConfig, occ: float, path_dist: float, goal_dist: float, heading_diff: float
+) -> float:
+    """generateTrajectory's cost expression (non-decreasing in ``occ`` when occdist_scale >= 0)."""
+    heading_scoring = cfg.heading_scoring
+    c_o, b_p, b_g = cfg.occdist_scale, cfg.path_distance_bias, cfg.goal_distance_bias
     if heading_scoring:
         return c_o * occ + b_p * path_dist + 0.3 * heading_diff + goal_dist * b_g
     return b_p * path_dist + goal_dist * b_g + c_o * occ
@@ -151,17 +111,18 @@ def _tp_cost_kernel(
 
 @kernel
 def _tp_poses_kernel(
-    start: F64, vel: F64, sample: F64, cfg: F64, heading_scoring: bool, n: int, traj: F64,
-    trig: F64, update: NDArray[np.bool_],
+    start: F64, vel: F64, sample: F64, cfg: RolloutConfig, n: int, traj: F64, trig: F64,
+    update: NDArray[np.bool_],
 ) -> int:  # fmt: skip
     """generateTrajectory's ``n`` poses from ``start`` (x, y, th) at odometry ``vel`` toward
     ``sample``, into ``traj`` (with each pose's cos and sin of th in ``trig``), as the original
     integrates them. ``update[k]``: pose k sets the path and goal distances (every pose, or with
     heading_scoring those whose time lies in [hst, hst + dt)). Returns the last such pose, or -1.
     """
-    acc_x, acc_y, acc_th = cfg[0], cfg[1], cfg[2]
-    sim_time = cfg[3]
-    hst = cfg[6]
+    acc_x, acc_y, acc_th = cfg.acc_x, cfg.acc_y, cfg.acc_theta
+    sim_time = cfg.sim_time
+    hst = cfg.heading_scoring_timestep
+    heading_scoring = cfg.heading_scoring
     vx_s, vy_s, w_s = sample[0], sample[1], sample[2]
     dt = sim_time / n
     t = 0.0
@@ -203,11 +164,13 @@ def _tp_poses_kernel(
 
 @kernel
 def _tp_end_terms_kernel(
-    path_grid: F64, goal_grid: F64, res: float, ox: float, oy: float, traj: F64, scored: int,
-    cfg: F64, simple_attractor: bool,
-) -> tuple[float, float, bool]:  # fmt: skip
+    m: RolloutMap, cfg: RolloutConfig, traj: F64, scored: int
+) -> tuple[float, float, bool]:
     """(path_dist, goal_dist) a legal rollout of the poses ``traj`` ends with, and False when
     it cannot be legal (the pose they come from is off the map or has no path)."""
+    path_grid, goal_grid = m.path_grid, m.goal_grid
+    res, ox, oy = m.resolution, m.origin_x, m.origin_y
+    simple_attractor = cfg.simple_attractor
     size_y, size_x = path_grid.shape
     k = traj.shape[0] - 1 if simple_attractor else scored
     if k < 0:
@@ -216,50 +179,38 @@ def _tp_end_terms_kernel(
     if cx < 0:
         return 0.0, 0.0, False
     if simple_attractor:
-        gdx = traj[k, 0] - cfg[11]
-        gdy = traj[k, 1] - cfg[12]
+        gdx = traj[k, 0] - cfg.goal_x
+        gdy = traj[k, 1] - cfg.goal_y
         return 0.0, gdx * gdx + gdy * gdy, True
     path_end = path_grid[cy, cx]
     goal_end = goal_grid[cy, cx]
-    return path_end, goal_end, not (cfg[10] <= goal_end or cfg[10] <= path_end)
+    impossible = cfg.impossible_cost
+    return path_end, goal_end, not (impossible <= goal_end or impossible <= path_end)
 
 
 @kernel
 def _tp_bound_kernel(
-    path_grid: F64, goal_grid: F64, res: float, ox: float, oy: float, start: F64, vel: F64,
-    sample: F64, cfg: F64, flags: NDArray[np.bool_], traj: F64, trig: F64,
+    m: RolloutMap, cfg: RolloutConfig, start: F64, vel: F64, sample: F64, traj: F64, trig: F64,
     update: NDArray[np.bool_],
 ) -> float:  # fmt: skip
     """The least cost a legal rollout of ``sample`` can have (occ_cost and heading_diff 0), inf
     when it cannot be legal; ``traj``, ``trig``, ``update`` are scratch rows (at least its step
     count)."""
-    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg[3], cfg[4], cfg[5], flags[0])
-    scored = _tp_poses_kernel(start, vel, sample, cfg, flags[0], n, traj, trig, update)
-    path_end, goal_end, possible = _tp_end_terms_kernel(
-        path_grid, goal_grid, res, ox, oy, traj[:n], scored, cfg, flags[1]
-    )
+    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
+    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update)
+    path_end, goal_end, possible = _tp_end_terms_kernel(m, cfg, traj[:n], scored)
     if not possible:
         return math.inf
-    return _tp_cost_kernel(flags[0], cfg[9], cfg[7], cfg[8], 0.0, path_end, goal_end, 0.0)
+    return _tp_cost_kernel(cfg, 0.0, path_end, goal_end, 0.0)
 
 
 @kernel
 def _tp_rollout_kernel(
-    data: NDArray[np.uint8],
-    res: float,
-    ox: float,
-    oy: float,
-    fx: F64,
-    fy: F64,
-    block_max: NDArray[np.uint8],
-    path_grid: F64,
-    goal_grid: F64,
-    plan_xy: F64,
+    m: RolloutMap,
+    cfg: RolloutConfig,
     start: F64,
     vel: F64,
     sample: F64,
-    cfg: F64,
-    flags: NDArray[np.bool_],
     traj: F64,
     terms: F64,
     bound: float,
@@ -267,12 +218,9 @@ def _tp_rollout_kernel(
     """generateTrajectory. Returns (cost, status, points stored in ``traj``); ``terms`` gets
     (path_dist, goal_dist, occ_cost, heading_diff) when the rollout is legal.
 
-    ``start`` = (x, y, th), ``vel`` = odometry (vx, vy, w), ``sample`` = (vx, vy, w);
-    ``cfg`` = (acc_x, acc_y, acc_th, sim_time, sim_granularity, angular_sim_granularity,
-    heading_scoring_timestep, b_p, b_g, c_o, impossible_cost, goal_x, goal_y);
-    ``flags`` = (heading_scoring, simple_attractor); ``block_max`` is ``_block_max_kernel(data,
-    shift)`` for some shift, which is read back from the shapes (a global would be frozen into
-    numba's on-disk cache of every caller).
+    ``start`` = (x, y, th), ``vel`` = odometry (vx, vy, w), ``sample`` = (vx, vy, w); ``m``
+    and ``cfg``: :mod:`.scene`. The block shift of ``m.block_max`` is read back from the shapes
+    (a global would be frozen into numba's on-disk cache of every caller).
 
     ``bound``: the cost the caller needs beaten (``inf``: every cost is needed). Once the cost
     is known to be at least ``bound`` (the terms known so far put into the cost expression,
@@ -281,22 +229,23 @@ def _tp_rollout_kernel(
     NaN, status KEPT, and NaN as its occ_cost term. Statuses and stored points do not depend
     on ``bound``.
     """
+    data, res, ox, oy = m.data, m.resolution, m.origin_x, m.origin_y
+    fx, fy, block_max = m.fx, m.fy, m.block_max
+    path_grid, goal_grid = m.path_grid, m.goal_grid
     size_y, size_x = data.shape
     block_shift = _block_shift_kernel(size_x, size_y, block_max)
-    b_p, b_g, c_o = cfg[7], cfg[8], cfg[9]
-    impossible = cfg[10]
-    heading_scoring = flags[0]
-    simple_attractor = flags[1]
-    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg[3], cfg[4], cfg[5], heading_scoring)
+    c_o = cfg.occdist_scale
+    impossible = cfg.impossible_cost
+    heading_scoring = cfg.heading_scoring
+    simple_attractor = cfg.simple_attractor
+    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
     # First the poses alone (they do not depend on the costmap), with each one's trig.
     trig = np.empty((n, 2))
     update = np.empty(n, dtype=np.bool_)
-    scored = _tp_poses_kernel(start, vel, sample, cfg, heading_scoring, n, traj, trig, update)
-    path_end, goal_end, possible = _tp_end_terms_kernel(
-        path_grid, goal_grid, res, ox, oy, traj[:n], scored, cfg, simple_attractor
-    )
+    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update)
+    path_end, goal_end, possible = _tp_end_terms_kernel(m, cfg, traj[:n], scored)
     prune = c_o >= 0.0 and bound < math.inf
-    low = _tp_cost_kernel(heading_scoring, c_o, b_p, b_g, 0.0, path_end, goal_end, 0.0)
+    low = _tp_cost_kernel(cfg, 0.0, path_end, goal_end, 0.0)
     # a rollout that cannot be legal only needs its first illegal pose found
     exact = not (prune and (not possible or low >= bound))
     path_dist = 0.0
@@ -320,20 +269,18 @@ def _tp_rollout_kernel(
         if exact:
             occ = max(max(occ, f), centre)
         if simple_attractor:
-            gdx = x - cfg[11]
-            gdy = y - cfg[12]
+            gdx = x - cfg.goal_x
+            gdy = y - cfg.goal_y
             goal_dist = gdx * gdx + gdy * gdy
         elif update[k]:
             if heading_scoring:
-                heading_diff = _tp_heading_diff_kernel(data, res, ox, oy, plan_xy, cx, cy, x, y, th)
+                heading_diff = _tp_heading_diff_kernel(m, cx, cy, x, y, th)
             path_dist = path_grid[cy, cx]
             goal_dist = goal_grid[cy, cx]
             if impossible <= goal_dist or impossible <= path_dist:
                 return -2.0, NO_PATH, k
         if exact and prune:
-            low = _tp_cost_kernel(
-                heading_scoring, c_o, b_p, b_g, occ, path_end, goal_end, heading_diff
-            )
+            low = _tp_cost_kernel(cfg, occ, path_end, goal_end, heading_diff)
             exact = low < bound
     terms[0] = path_dist
     terms[1] = goal_dist
@@ -343,18 +290,68 @@ def _tp_rollout_kernel(
         return math.nan, KEPT, n
     terms[2] = occ
     return (
-        _tp_cost_kernel(heading_scoring, c_o, b_p, b_g, occ, path_dist, goal_dist, heading_diff),
+        _tp_cost_kernel(cfg, occ, path_dist, goal_dist, heading_diff),
         KEPT,
         n,
     )
 
 
 @kernel
-def _tp_steps_all_kernel(samples: F64, cfg: F64, heading_scoring: bool) -> NDArray[np.int64]:
+def _tp_steps_all_kernel(samples: F64, cfg: RolloutConfig) -> NDArray[np.int64]:
     """The step count of every sample (the rollout buffer's layout)."""
     out = np.empty(samples.shape[0], dtype=np.int64)
     for i in range(samples.shape[0]):
-        out[i] = _tp_steps_kernel(
-            samples[i, 0], samples[i, 1], samples[i, 2], cfg[3], cfg[4], cfg[5], heading_scoring
-        )
+        out[i] = _tp_steps_kernel(samples[i, 0], samples[i, 1], samples[i, 2], cfg)
     return out
+
+
+def _vector3(name: str, value: ArrayLike) -> F64:
+    v = np.ascontiguousarray(value, dtype=np.float64)
+    if v.shape != (3,):
+        msg = f"{name} must be 3 values, got shape {v.shape}"
+        raise ValueError(msg)
+    return v
+
+
+def step_counts(samples: ArrayLike, cfg: RolloutConfig) -> NDArray[np.int64]:
+    """The number of poses generateTrajectory simulates for each sample (N, 3) ``(vx, vy, w)``."""
+    smp = np.ascontiguousarray(samples, dtype=np.float64)
+    if smp.ndim != 2 or smp.shape[1] != 3:
+        msg = f"samples must be (N, 3), got {smp.shape}"
+        raise ValueError(msg)
+    return _tp_steps_all_kernel(smp, cfg)
+
+
+@dataclass(frozen=True, slots=True)
+class Rollout:
+    """One generateTrajectory: its cost (negative when illegal: -1 off the map or a collision,
+    -2 no path), its :class:`~dwatune.types.SampleStatus` value, the poses simulated up to the
+    first illegal one (T, 3) and the terms (path_dist, goal_dist, occ_cost, heading_diff) of a
+    legal one (NaN otherwise)."""
+
+    cost: float
+    status: int
+    poses: F64
+    terms: F64
+
+
+def rollout(
+    m: RolloutMap,
+    cfg: RolloutConfig,
+    start: ArrayLike,
+    velocity: ArrayLike,
+    sample: ArrayLike,
+    bound: float = math.inf,
+) -> Rollout:
+    """generateTrajectory of ``sample`` (vx, vy, w) from ``start`` (x, y, th) at the odometry
+    ``velocity`` on the tick's map ``m``; with a finite ``bound`` a legal rollout whose cost is
+    found to reach it is returned KEPT with cost NaN (see ``_tp_rollout_kernel``)."""
+    smp = _vector3("sample", sample)
+    n = int(_tp_steps_kernel(smp[0], smp[1], smp[2], cfg))
+    traj = np.empty((n, 3))
+    terms = np.full(4, np.nan)
+    cost, status, k = _tp_rollout_kernel(
+        m, cfg, _vector3("start", start), _vector3("velocity", velocity), smp, traj, terms,
+        float(bound),
+    )  # fmt: skip
+    return Rollout(float(cost), int(status), traj[:k].copy(), terms)

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.shared.footprint_cost import _world_to_cell_kernel
+from dwatune.planners.shared.raster import _world_to_cell_kernel
 from dwatune.planners.trajectory.rollout import (
     DBL_MAX,
     KEPT,
@@ -26,6 +26,7 @@ from dwatune.planners.trajectory.rollout import (
     RULE,
     _tp_rollout_kernel,
 )
+from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap, SearchBuffers
 from dwatune.types import F64
 
 GROUP_FORWARD = 0
@@ -37,16 +38,9 @@ GROUP_NAMES = ("forward", "holonomic", "in_place", "lateral", "escape")
 
 
 @kernel
-def _lookahead_kernel(
-    goal_grid: F64,
-    res: float,
-    ox: float,
-    oy: float,
-    traj: F64,
-    last: int,
-    lookahead: float,
-) -> float:
+def _lookahead_kernel(m: RolloutMap, traj: F64, last: int, lookahead: float) -> float:
     """Goal-grid value at the end pose moved ``lookahead`` along its heading; NaN off the map."""
+    goal_grid, res, ox, oy = m.goal_grid, m.resolution, m.origin_x, m.origin_y
     size_y, size_x = goal_grid.shape
     th = traj[last, 2]
     xr = traj[last, 0] + lookahead * math.cos(th)
@@ -59,33 +53,17 @@ def _lookahead_kernel(
 
 @kernel
 def _tp_search_kernel(
-    data: NDArray[np.uint8],
-    res: float,
-    ox: float,
-    oy: float,
-    fx: F64,
-    fy: F64,
-    block_max: NDArray[np.uint8],
-    path_grid: F64,
-    goal_grid: F64,
-    plan_xy: F64,
+    m: RolloutMap,
+    cfg: RolloutConfig,
     start: F64,
     vel: F64,
-    cfg: F64,
-    flags: NDArray[np.bool_],
     samples: F64,
     raw_w: F64,
     group: NDArray[np.int8],
     dvtheta: float,
     lookahead: float,
     stuck: NDArray[np.bool_],
-    offsets: NDArray[np.int64],
-    buf: F64,
-    status: NDArray[np.int8],
-    total: F64,
-    terms: F64,
-    npts: NDArray[np.int64],
-    best_traj: F64,
+    out: SearchBuffers,
     prune: bool,
 ) -> tuple[int, int, int, float]:
     """Run the search; fill the per-candidate outputs of every candidate tried.
@@ -94,11 +72,12 @@ def _tp_search_kernel(
     rolled out with the best cost as its bound (see ``_tp_rollout_kernel``): once it cannot
     win, its footprint cost is no longer computed, and a legal one is KEPT with NaN cost.
 
-    ``stuck`` = (stuck_left, stuck_right, stuck_left_strafe, stuck_right_strafe). ``buf`` holds
-    candidate i's rollout from row ``offsets[i]`` (all offsets 0 to keep only the best, which is
-    copied to ``best_traj``). Returns (candidates tried, best index or -1, which return was
-    taken, best cost).
+    ``stuck`` = (stuck_left, stuck_right, stuck_left_strafe, stuck_right_strafe). ``out``
+    (:class:`~dwatune.planners.trajectory.scene.SearchBuffers`) gets the candidates' outcomes.
+    Returns (candidates tried, best index or -1, which return was taken, best cost).
     """
+    offsets, buf, status, total = out.offsets, out.buf, out.status, out.total
+    terms, npts, best_traj = out.terms, out.npts, out.best_traj
     best = -1
     best_cost = -1.0
     best_vy = 0.0
@@ -116,10 +95,7 @@ def _tp_search_kernel(
         bound = math.inf
         if prune and g <= GROUP_HOLONOMIC and best_cost >= 0.0:
             bound = best_cost
-        cost, st, n = _tp_rollout_kernel(
-            data, res, ox, oy, fx, fy, block_max, path_grid, goal_grid, plan_xy, start, vel,
-            samples[i], cfg, flags, traj, row, bound,
-        )  # fmt: skip
+        cost, st, n = _tp_rollout_kernel(m, cfg, start, vel, samples[i], traj, row, bound)
         npts[i] = n
         if st != KEPT:
             status[i] = st
@@ -145,7 +121,7 @@ def _tp_search_kernel(
             elif g == GROUP_IN_PLACE and not (w > dvtheta or w < -1.0 * dvtheta):
                 status[i] = RULE
             else:
-                ahead = _lookahead_kernel(goal_grid, res, ox, oy, traj, n - 1, lookahead)
+                ahead = _lookahead_kernel(m, traj, n - 1, lookahead)
                 if not (ahead < heading_dist):
                     status[i] = RULE
                 else:

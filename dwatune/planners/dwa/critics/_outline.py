@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.shared.footprint_cost import _line_cost_kernel
+from dwatune.planners.shared.raster import _line_cost_kernel
 from dwatune.types import F64
 
 U8 = NDArray[np.uint8]

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from dwatune._jit import kernel
 from dwatune.planners.dwa.generator import I64, Rollouts
 from dwatune.planners.shared.bfs import MARKED, WANTED, LazyGrids, _advance_kernel
-from dwatune.planners.shared.footprint_cost import _world_to_cell_kernel
+from dwatune.planners.shared.raster import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
 OFF_MAP = -4.0

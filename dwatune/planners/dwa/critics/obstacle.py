@@ -33,8 +33,8 @@ from dwatune.planners.dwa.critics._outline import (
 )
 from dwatune.planners.dwa.critics.base import Batch, Critic
 from dwatune.planners.dwa.generator import F32, I64, Rollouts
-from dwatune.planners.shared.footprint_cost import _footprint_cost_kernel, _world_to_cell_kernel
-from dwatune.planners.trajectory.footprint import _block_max_kernel
+from dwatune.planners.shared.footprint_cost import _footprint_cost_kernel
+from dwatune.planners.shared.raster import _block_max_kernel, _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
 FOOTPRINT_COLLISION = -6.0
