@@ -1,9 +1,10 @@
 """A tick's result row: what was seen, what the planner decided, why samples were rejected.
 
 Every sample a planner rejects is counted under its reason, one ``rejected_<reason>`` column
-each (:data:`REJECTIONS`); the reasons are the names of :class:`~dwatune.types.SampleStatus`
-other than KEPT, so the columns of a tick add up to ``samples_tried - samples_kept``. A new
-reason (a critic's own) is a new status code with its name: it becomes a column here.
+each (:meth:`~dwatune.types.SampleSet.rejection_counts`): the names of
+:class:`~dwatune.types.SampleStatus` other than KEPT (:data:`REJECTIONS`, on every row), then a
+planner's own reasons (a plugin critic's name) on the rows of its sample sets, so the columns of
+a tick add up to ``samples_tried - samples_kept``.
 ``rejected_skipped`` counts samples a planner did not roll out because they could not change its
 decision (revisited-dwa without kept rollouts): not judged, so not in ``samples_collision_free``.
 """
@@ -28,7 +29,7 @@ COMMAND_HORIZON_S = 1.7
 REASONS: tuple[str, ...] = tuple(
     "" if s is SampleStatus.KEPT else s.name.lower() for s in sorted(SampleStatus)
 )
-#: The row's rejection columns, in status-code order.
+#: The built-in rejection columns, in status-code order (every row has them).
 REJECTIONS: tuple[str, ...] = tuple(f"rejected_{r}" for r in REASONS if r)
 
 # The statuses of samples the limits removed before any rollout, and of illegal rollouts.
@@ -98,7 +99,8 @@ def tick_row(
         row.update(zip(_term_columns(samples.term_names), terms, strict=True))
         rollout = samples.chosen_rollout
         judged = chosen >= 0 and rollout is not None
-        rejected = dict(zip(REJECTIONS, counts[1:], strict=True))
+        own = samples.rejection_counts()
+        rejected = {f"rejected_{reason}": n for reason, n in own.items()}
     else:
         row.update(samples_tried=0, samples_within_limits=0, samples_collision_free=0)
         row.update(samples_kept=0, best_total=_applicable(decision.cost))
