@@ -45,8 +45,9 @@ sys.path.insert(0, str(ROOT))
 from dwatune.footprint import Footprint  # noqa: E402 - after the repository root joins sys.path
 from dwatune.planners.base import PlannerConfig  # noqa: E402
 from dwatune.planners.dwa import DWAPlanner  # noqa: E402
-from dwatune.planners.params import DWAParams, TrajectoryParams  # noqa: E402
+from dwatune.planners.dwa.params import DWAParams  # noqa: E402
 from dwatune.planners.trajectory import TrajectoryPlanner  # noqa: E402
+from dwatune.planners.trajectory.params import TrajectoryParams  # noqa: E402
 from dwatune.profiles import resolve_profile  # noqa: E402
 from dwatune.types import Costmap, Decision, DecisionStatus, PlannerInput, SampleStatus  # noqa: E402
 

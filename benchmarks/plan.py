@@ -42,12 +42,13 @@ from dwatune.footprint import Footprint  # noqa: E402
 from dwatune.planners.base import PlannerConfig  # noqa: E402
 from dwatune.planners.dwa import DWAParams, DWAPlanner  # noqa: E402
 from dwatune.planners.dwa.generator import quaternion_yaw  # noqa: E402
-from dwatune.planners.params import RevisitedParams, TrajectoryParams  # noqa: E402
 from dwatune.planners.revisited_dwa import RevisitedDWAPlanner  # noqa: E402
+from dwatune.planners.revisited_dwa.params import RevisitedParams  # noqa: E402
 from dwatune.planners.revisited_dwa.window import tick_limits  # noqa: E402
 from dwatune.planners.shared.plan import prune_plan, transform_plan  # noqa: E402
 from dwatune.planners.trajectory import TrajectoryPlanner  # noqa: E402
 from dwatune.planners.trajectory.candidates import parse_y_vels  # noqa: E402
+from dwatune.planners.trajectory.params import TrajectoryParams  # noqa: E402
 from dwatune.types import Costmap, Decision, PlannerInput, SampleStatus  # noqa: E402
 from tests.reference import dwa as ref_dwa  # noqa: E402
 from tests.reference import footprint_cost as ref_fc  # noqa: E402

@@ -32,7 +32,10 @@ from dwatune.errors import PlannerError, ProfileError
 from dwatune.footprint import Footprint
 from dwatune.params import ParamInfo, param_infos
 from dwatune.planners.base import PlannerConfig, available, load_planner
-from dwatune.planners.params import DWAParams, EBandParams, RevisitedParams, TrajectoryParams
+from dwatune.planners.dwa.params import DWAParams
+from dwatune.planners.eband.params import EBandParams
+from dwatune.planners.revisited_dwa.params import RevisitedParams
+from dwatune.planners.trajectory.params import TrajectoryParams
 
 P = TypeVar("P")
 

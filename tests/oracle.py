@@ -16,8 +16,9 @@ import numpy as np
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.dwa import DWAPlanner
-from dwatune.planners.params import DWAParams, TrajectoryParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.planners.trajectory import TrajectoryPlanner
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.profiles import resolve_profile
 from dwatune.types import Costmap
 

@@ -18,8 +18,8 @@ from dwatune.planners.dwa.critics import (
     twirling_costs,
 )
 from dwatune.planners.dwa.critics.map_grid_critics import MapGridCritic
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.planners.dwa.scoring import Reasons, score_samples
-from dwatune.planners.params import DWAParams
 from dwatune.planners.shared.bfs import LazyGrids
 from dwatune.planners.shared.footprint_cost import footprint_costs
 from dwatune.types import Costmap, SampleStatus

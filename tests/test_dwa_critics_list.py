@@ -171,3 +171,21 @@ def test_a_shorter_list_drops_the_critic_and_its_term() -> None:
     # twirling_scale is 0 by default: the same totals without it
     np.testing.assert_array_equal(short.total, full.total)
     np.testing.assert_array_equal(short.status, full.status)
+
+
+def test_a_critic_of_its_own_gets_its_own_rejection_column_in_the_row() -> None:
+    from dwatune.costmap.clearance import ObstacleDistance
+    from dwatune.engine import REJECTIONS, tick_row
+    from dwatune.types import Frame, Path2D
+
+    inp = _input((0.1, 0.0, 0.0))
+    decision = _planner((*DWA_CRITICS, NoReverse)).plan(inp)
+    frame = Frame(0, 0, inp.pose, inp.velocity, (), Path2D(inp.plan, "odom", 1), None, None)
+    row = tick_row(0, frame, decision, ObstacleDistance(inp.costmap), SQUARE, 0.05, 0.0, 0.0)
+    counts = _samples(decision).rejection_counts()
+    assert counts["no_reverse"] > 0
+    assert row["rejected_no_reverse"] == counts["no_reverse"]
+    assert row["rejected_rule"] == counts["rule"]
+    columns = [*REJECTIONS, "rejected_no_reverse"]
+    assert [c for c in row if c.startswith("rejected_")] == columns
+    assert sum(row[c] for c in columns) == row["samples_tried"] - row["samples_kept"]

@@ -8,7 +8,7 @@ import pytest
 
 from dwatune.errors import PlannerError
 from dwatune.planners.dwa import generator as gen
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.types import SampleStatus
 
 H = 0.05

@@ -23,7 +23,7 @@ from dwatune.planners.dwa.critics._outline import (
     _sparse_table_kernel,
 )
 from dwatune.planners.dwa.critics.map_grid import dwa_map_grid_costs
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.planners.shared.bfs import LazyGrids
 from dwatune.planners.shared.footprint_cost import footprint_cells
 from dwatune.types import Costmap, SampleStatus

@@ -19,7 +19,7 @@ from dwatune.planners.eband.band import (
     normalize_angle,
     radius_from_cost,
 )
-from dwatune.planners.params import EBandParams
+from dwatune.planners.eband.params import EBandParams
 from dwatune.types import Costmap
 
 R_FREE = -math.log(1.0 / 252.0) / 10.0

@@ -16,7 +16,7 @@ import pytest
 
 from dwatune.footprint import Footprint
 from dwatune.planners.eband.holonomic import holonomic_command
-from dwatune.planners.params import EBandParams
+from dwatune.planners.eband.params import EBandParams
 from dwatune.profiles import resolve_profile
 from tests.test_eband_band import R_FREE
 

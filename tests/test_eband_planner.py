@@ -19,7 +19,7 @@ from dwatune.planners.eband import EBandPlanner, plan_window
 from dwatune.planners.eband.band import Bubble
 from dwatune.planners.eband.controller import differential_command
 from dwatune.planners.eband.holonomic import bubble_speed_cap, holonomic_command
-from dwatune.planners.params import EBandParams
+from dwatune.planners.eband.params import EBandParams
 from dwatune.types import Costmap, Decision, DecisionStatus, PlannerInput
 from tests.test_eband_band import R_FREE, door_costmap, free_costmap
 

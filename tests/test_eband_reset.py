@@ -24,7 +24,7 @@ from dwatune.costmap.params import CostmapParams
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.eband import EBandPlanner
-from dwatune.planners.params import EBandParams
+from dwatune.planners.eband.params import EBandParams
 from dwatune.recording.streams import GridMessage
 from dwatune.recording.writer import RecordingWriter
 from dwatune.replay import ReplayOptions, prepare_replay, run_replay

@@ -15,7 +15,7 @@ import pytest
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.dwa import DWAPlanner
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.types import Costmap, DecisionStatus, PlannerInput
 
 ORACLE = Path(__file__).parent / "data" / "cpp-decisions.npz"

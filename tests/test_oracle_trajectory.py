@@ -14,8 +14,8 @@ import pytest
 
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig
-from dwatune.planners.params import TrajectoryParams
 from dwatune.planners.trajectory import TrajectoryPlanner
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.types import Costmap, DecisionStatus, PlannerInput
 
 DATA = Path(__file__).parent / "data" / "cpp-decisions.npz"

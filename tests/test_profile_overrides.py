@@ -4,7 +4,8 @@ any file again; costmap_key tells which overrides change the costmap."""
 import pytest
 
 from dwatune.errors import ProfileError
-from dwatune.planners.params import DWAParams, TrajectoryParams
+from dwatune.planners.dwa.params import DWAParams
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.profiles import resolve_profile
 
 PROFILE = (

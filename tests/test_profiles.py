@@ -8,7 +8,10 @@ import pytest
 from dwatune.costmap.params import CostmapParams
 from dwatune.errors import ProfileError
 from dwatune.params import param_infos
-from dwatune.planners.params import DWAParams, EBandParams, RevisitedParams, TrajectoryParams
+from dwatune.planners.dwa.params import DWAParams
+from dwatune.planners.eband.params import EBandParams
+from dwatune.planners.revisited_dwa.params import RevisitedParams
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.profiles import (
     BUILTIN_PARAMS,
     on_defaults,

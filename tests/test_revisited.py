@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from dwatune.errors import PlannerError
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig, load_planner
-from dwatune.planners.params import RevisitedParams
 from dwatune.planners.revisited_dwa import RevisitedDWAPlanner
+from dwatune.planners.revisited_dwa.params import RevisitedParams
 from dwatune.planners.shared.footprint_cost import footprint_costs
 from dwatune.planners.shared.grids import densify_plan
 from dwatune.planners.shared.plan import prune_plan, transform_plan

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dwatune.planners.params import RevisitedParams
+from dwatune.planners.revisited_dwa.params import RevisitedParams
 from dwatune.planners.revisited_dwa.window import (
     RevisitedLimits,
     sample_velocities,

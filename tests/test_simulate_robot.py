@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from dwatune.errors import ProfileError
-from dwatune.planners.params import DWAParams, TrajectoryParams
+from dwatune.planners.dwa.params import DWAParams
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.profiles import resolve_profile
 from dwatune.simulate.config import sim_config
 from dwatune.simulate.robot import Base, BaseSpec

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dwatune.errors import UsageError
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.profiles import resolve_profile
 from dwatune.sweep.grid import configurations, parse_axis, set_value
 from dwatune.sweep.rank import pareto_front, parse_objective, rank, sensitivity

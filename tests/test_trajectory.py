@@ -9,10 +9,10 @@ from hypothesis import strategies as st
 from dwatune.errors import PlannerError
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig, load_planner
-from dwatune.planners.params import TrajectoryParams
 from dwatune.planners.shared.plan import prune_plan, transform_plan
 from dwatune.planners.trajectory import TrajectoryPlanner
 from dwatune.planners.trajectory.candidates import parse_y_vels
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.planners.trajectory.search import GROUP_NAMES
 from dwatune.planners.trajectory.state import TPState
 from dwatune.types import Costmap, DecisionStatus, PlannerInput, SampleStatus
@@ -418,8 +418,12 @@ def test_search_matches_reference(scene: tuple, over: dict, flags: dict, keep: b
         elif legal:
             assert r.group in ("forward", "holonomic")
             assert np.isnan(s.terms[i, 2])
-            assert best >= 0
-            assert r.cost >= cost
+            # pruned against the best so far: a later in-place sample may replace a best with
+            # vy != 0 at a higher cost, so the chosen cost does not bound it
+            blocks = ("forward", "holonomic")
+            before = [t.cost for t in tried[:i] if t.cost >= 0 and t.group in blocks]
+            assert before
+            assert r.cost >= min(before)
     commanded = cost >= 0
     assert s.chosen == (best if commanded else -1)
     if commanded:

@@ -14,9 +14,9 @@ import pytest
 
 from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig
-from dwatune.planners.params import TrajectoryParams
 from dwatune.planners.trajectory import TrajectoryPlanner
 from dwatune.planners.trajectory.candidates import sampling_window
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.profiles import resolve_profile
 from dwatune.types import Costmap, DecisionStatus, PlannerInput, SampleStatus
 

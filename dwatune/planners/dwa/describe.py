@@ -8,7 +8,7 @@ from dwatune.planners.description import (
     VelocitySpace,
     WindowDescription,
 )
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.types import Decision, PlannerInput
 
 

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dwatune._jit import kernel
 from dwatune.errors import PlannerError
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.planners.shared.velocity import velocity_samples
 from dwatune.types import F64, SampleStatus
 

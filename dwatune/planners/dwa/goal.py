@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from dwatune.planners.dwa.generator import acc_limits, quaternion_yaw
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.types import F64
 
 Check = Callable[[tuple[float, float, float]], bool]

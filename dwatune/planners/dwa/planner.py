@@ -32,8 +32,8 @@ from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import DWA_CRITICS, Batch, CriticFactory, Tick
 from dwatune.planners.dwa.describe import dwa_description
 from dwatune.planners.dwa.goal import StopRotateState, goal_reached, position_reached, stop_rotate
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.planners.dwa.scoring import Reasons, Scored, score_samples
-from dwatune.planners.params import DWAParams
 from dwatune.planners.shared.plan import plan_key, prune_plan, transform_plan
 from dwatune.types import (
     F64,

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dwatune.planners.params import EBandParams
+from dwatune.planners.eband.params import EBandParams
 from dwatune.types import Cost, Costmap
 
 Bubble = tuple[float, float, float, float]

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dwatune.planners.eband.band import Bubble, normalize_angle
-from dwatune.planners.params import EBandParams
+from dwatune.planners.eband.params import EBandParams
 
 SLOW_DOWN_DISTANCE = 0.75
 """Within this distance (m) of the goal the speed cap is lowered (float32 in the original)."""

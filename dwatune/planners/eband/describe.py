@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dwatune.planners.description import SlowSet, VelocitySpace, WindowDescription
-from dwatune.planners.params import EBandParams
+from dwatune.planners.eband.params import EBandParams
 
 
 def eband_description(p: EBandParams) -> WindowDescription:

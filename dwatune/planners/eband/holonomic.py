@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from dwatune.planners.eband.band import Bubble, normalize_angle
-from dwatune.planners.params import EBandParams
+from dwatune.planners.eband.params import EBandParams
 
 Twist = tuple[float, float, float]
 

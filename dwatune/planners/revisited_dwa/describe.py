@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from dwatune.planners.description import DynamicWindow, VelocitySpace, WindowDescription
-from dwatune.planners.params import RevisitedParams
+from dwatune.planners.revisited_dwa.params import RevisitedParams
 from dwatune.types import Decision, PlannerInput
 
 

@@ -1,12 +1,12 @@
-"""``revisited-dwa``: the design chapter's holonomic DWA on TrajectoryPlanner (planners.md 6).
+"""``revisited-dwa``: the design chapter's holonomic DWA in TrajectoryPlannerROS's cycle
+(planners.md 6).
 
-The control cycle is TrajectoryPlannerROS's (plan transform and pruning, goal checks, stop and
-rotate to goal, oscillation flags, escape state): this planner is a
-:class:`~dwatune.planners.trajectory.TrajectoryPlanner` whose findBestPath is replaced. The new
-findBestPath builds the path grid as the original does and the goal grid along the plan
-(:mod:`.goal`), computes the tick's limits and the 3-D (vx, vy, w) loop
-(:mod:`.window`), and rolls every moving sample out with TrajectoryPlanner's
-forward simulation and cost (:mod:`.search`). Nothing else is searched: no
+The control cycle is TrajectoryPlannerROS's (:class:`~dwatune.planners.trajectory.cycle.
+ControlCycle`: plan transform and pruning, goal checks, stop and rotate to goal, oscillation
+and escape state) around this planner's findBestPath, :class:`RevisitedSearch`: the path grid
+as the original builds it and the goal grid along the plan (:mod:`.goal`), the tick's limits
+and the 3-D (vx, vy, w) loop (:mod:`.window`), every moving sample rolled out with
+TrajectoryPlanner's forward simulation and cost (:mod:`.search`). Nothing else is searched: no
 holonomic extras, in-place, lateral or blind escape block. When no sample is legal the command
 is zero and the next tick escapes (halved limits, doubled counts, backward motion searched);
 escaping ends as TrajectoryPlanner's does. The oscillation flags are updated as after
@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import fields
 from typing import Any, ClassVar
 
 import numpy as np
@@ -28,9 +27,9 @@ import numpy as np
 from dwatune.errors import PlannerError
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.description import WindowDescription
-from dwatune.planners.params import RevisitedParams, TrajectoryParams
 from dwatune.planners.revisited_dwa.describe import revisited_description
 from dwatune.planners.revisited_dwa.goal import along_plan_goal_grid
+from dwatune.planners.revisited_dwa.params import RevisitedParams
 from dwatune.planners.revisited_dwa.search import SearchResult, search
 from dwatune.planners.revisited_dwa.window import (
     ADMISSIBLE_SETS,
@@ -41,25 +40,15 @@ from dwatune.planners.revisited_dwa.window import (
 )
 from dwatune.planners.shared.footprint_cost import footprint_cells
 from dwatune.planners.shared.grids import densify_plan, path_distance_grid
-from dwatune.planners.trajectory.candidates import Window, quat_yaw
-from dwatune.planners.trajectory.planner import TrajectoryPlanner, _f32, _Search
+from dwatune.planners.trajectory.candidates import quat_yaw
+from dwatune.planners.trajectory.cycle import ControlCycle, SearchInput, SearchOutcome
+from dwatune.planners.trajectory.planner import as_float32
 from dwatune.planners.trajectory.scene import RolloutConfig, rollout_config
-from dwatune.types import F64, Costmap, Decision, PlannerInput, SampleSet
+from dwatune.planners.trajectory.state import TPState
+from dwatune.types import F64, Decision, PlannerInput, SampleSet
 
 GROUP_NAMES = ("window", "escape")
 _TERMS = ("path_dist", "goal_dist", "occ_cost", "heading_diff")
-
-
-def _trajectory_view(p: RevisitedParams) -> TrajectoryParams:
-    """TrajectoryPlanner's parameters carrying the shared values of ``p`` (for its wrapper)."""
-    shared = {f.name for f in fields(TrajectoryParams)} & {f.name for f in fields(RevisitedParams)}
-    values = {name: getattr(p, name) for name in shared}
-    # TrajectoryPlanner's own sampling (which needs at least 2) is never run here.
-    values["vx_samples"] = max(2, p.vx_samples)
-    values["vtheta_samples"] = max(2, p.vtheta_samples)
-    # The chapter's planner has one rotation limit: rotate-to-goal uses it too.
-    values["max_rotational_vel"] = max(abs(p.max_vel_theta), abs(p.min_vel_theta))
-    return TrajectoryParams(**values)
 
 
 def _validate(p: RevisitedParams) -> None:
@@ -119,14 +108,74 @@ def _sample_set(
     )
 
 
-def _window(lim: RevisitedLimits) -> Window:
-    """The (vx, w) part of the limits in TrajectoryPlanner's form (its ``extras["window"]``)."""
-    dvx = (lim.max_vx - lim.min_vx) / (lim.vx_samples - 1) if lim.vx_samples > 1 else 0.0
-    dw = (lim.max_w - lim.min_w) / (lim.vtheta_samples - 1) if lim.vtheta_samples > 1 else 0.0
-    return Window(lim.min_vx, lim.max_vx, lim.min_w, lim.max_w, dvx, dw)
+class RevisitedSearch:
+    """Revisited DWA's findBestPath (see the module docstring); ``threads`` > 1 rolls the
+    samples out in that many threads (same result)."""
+
+    def __init__(
+        self,
+        params: RevisitedParams,
+        footprint: F64,
+        sim_period: float,
+        keep_rollouts: bool,
+        threads: int,
+    ) -> None:
+        self._p = params
+        self._footprint = footprint
+        self._h = sim_period
+        self._keep = keep_rollouts
+        self._threads = threads
+
+    def find_best_path(self, inp: SearchInput) -> SearchOutcome:
+        """The 3-D loop from the float32 pose and odometry; updates ``inp.state``. The outcome's
+        extras hold the (vx, w) window and the tick's limits (:func:`limits_extras`)."""
+        p, st = self._p, inp.state
+        costmap, plan, pose, velocity = inp.costmap, inp.plan, inp.pose, inp.velocity
+        t0 = time.perf_counter()
+        f32 = as_float32
+        x, y, th = f32(pose[0]), f32(pose[1]), f32(quat_yaw(float(pose[2])))
+        vx, vy, w = f32(velocity[0]), f32(velocity[1]), f32(quat_yaw(float(velocity[2])))
+        cells = footprint_cells(costmap, self._footprint, x, y, th, fill=True)
+        within = np.zeros(costmap.data.shape, dtype=np.bool_)
+        within[cells[:, 1], cells[:, 0]] = True
+        dense = densify_plan(plan, costmap.resolution)
+        path_grid, _ = path_distance_grid(costmap, dense, within)
+        goal_grid, _ = along_plan_goal_grid(costmap, dense)
+        t1 = time.perf_counter()
+
+        vel = np.array([vx, vy, w])
+        goal_distance = math.hypot(float(plan[-1, 0]) - x, float(plan[-1, 1]) - y)
+        lim = tick_limits(p, vel, goal_distance, st.escaping, self._h)
+        smp = sample_velocities(lim, p)
+        samples = np.column_stack([smp.vx, smp.vy, smp.omega])
+        cfg = rollout_config(p, costmap, plan)
+        found = search(
+            costmap, self._footprint, path_grid, goal_grid, plan, np.array([x, y, th]), vel, cfg,
+            samples, smp.moving, self._keep, self._threads,
+        )  # fmt: skip
+        t2 = time.perf_counter()
+
+        if found.best >= 0:
+            best: F64 | None = samples[found.best]
+            st.after_sampling(p, samples[found.best], x, y, th, swapped=False)
+        else:
+            best = None
+            # As TrajectoryPlanner enters escape mode after a blind escape of cost -1: remember
+            # this pose (unless already escaping); the reset checks run as after every return.
+            st.after_escape(p, x, y, th, -1.0)
+        window = [lim.min_vx, lim.max_vx, lim.min_w, lim.max_w]
+        return SearchOutcome(
+            scene=found.scene,
+            config=cfg,
+            samples=_sample_set(smp, found, lim, cfg, p.heading_scoring),
+            best=best,
+            cost=found.best_cost,
+            extras={"window": window, "limits": limits_extras(lim)},
+            timings={"grids": t1 - t0, "search": t2 - t1},
+        )
 
 
-class RevisitedDWAPlanner(TrajectoryPlanner):
+class RevisitedDWAPlanner:
     """Revisited DWA (Algorithm 5.4) behind TrajectoryPlannerROS's control cycle.
 
     ``plan`` returns mode ``"sampling"`` (with every sample of the loop in ``samples``, group
@@ -135,7 +184,7 @@ class RevisitedDWAPlanner(TrajectoryPlanner):
     """
 
     name: ClassVar[str] = "revisited-dwa"
-    Params: ClassVar[type[RevisitedParams]] = RevisitedParams  # type: ignore[assignment]
+    Params: ClassVar[type[RevisitedParams]] = RevisitedParams
 
     def __init__(
         self,
@@ -151,73 +200,32 @@ class RevisitedDWAPlanner(TrajectoryPlanner):
         if threads < 1:
             msg = f"threads must be at least 1, got {threads}"
             raise PlannerError(msg)
-        view = PlannerConfig(_trajectory_view(p), config.footprint, config.controller_frequency)
-        super().__init__(view, keep_rollouts=keep_rollouts)
-        self._rp = p
-        self._threads = threads
-        self._limits: RevisitedLimits | None = None
-        self._timings: dict[str, float] = {}
+        self._p = p
+        self._h = config.sim_period
+        found = RevisitedSearch(p, config.footprint.vertices, self._h, keep_rollouts, threads)
+        # The chapter's planner has one rotation limit: rotate-to-goal uses it too.
+        top = max(abs(p.max_vel_theta), abs(p.min_vel_theta))
+        self._cycle = ControlCycle(p, found, self._h, top)
+
+    @property
+    def state(self) -> TPState:
+        """The oscillation, escape and goal-approach state between cycles."""
+        return self._cycle.state
+
+    def get_state(self) -> dict[str, Any]:
+        """Return the oscillation, escape and goal-approach state as JSON values."""
+        return self._cycle.state.to_dict()
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from :meth:`get_state`."""
+        self._cycle.state = TPState.from_dict(state)
 
     def plan(self, inp: PlannerInput) -> Decision:
         """Run one control cycle (see the class docstring)."""
-        self._limits = None
-        self._timings = {}
-        decision = super().plan(inp)
-        decision.timings.update(self._timings)
-        if decision.mode == "sampling" and self._limits is not None:
-            decision.extras["limits"] = limits_extras(self._limits)
-        return decision
-
-    def _find_best_path(self, costmap: Costmap, plan: F64, pose: F64, velocity: F64) -> _Search:
-        p, st = self._rp, self.state
-        t0 = time.perf_counter()
-        x, y, th = _f32(pose[0]), _f32(pose[1]), _f32(quat_yaw(float(pose[2])))
-        vx, vy, w = _f32(velocity[0]), _f32(velocity[1]), _f32(quat_yaw(float(velocity[2])))
-        vertices = self._config.footprint.vertices
-        cells = footprint_cells(costmap, vertices, x, y, th, fill=True)
-        within = np.zeros(costmap.data.shape, dtype=np.bool_)
-        within[cells[:, 1], cells[:, 0]] = True
-        dense = densify_plan(plan, costmap.resolution)
-        path_grid, _ = path_distance_grid(costmap, dense, within)
-        goal_grid, _ = along_plan_goal_grid(costmap, dense)
-        t1 = time.perf_counter()
-
-        vel = np.array([vx, vy, w])
-        goal_distance = math.hypot(float(plan[-1, 0]) - x, float(plan[-1, 1]) - y)
-        lim = tick_limits(p, vel, goal_distance, st.escaping, self._h)
-        smp = sample_velocities(lim, p)
-        samples = np.column_stack([smp.vx, smp.vy, smp.omega])
-        cfg = rollout_config(self._p, costmap, plan)
-        found = search(
-            costmap, vertices, path_grid, goal_grid, plan, np.array([x, y, th]), vel, cfg,
-            samples, smp.moving, self._keep, self._threads,
-        )  # fmt: skip
-        t2 = time.perf_counter()
-
-        if found.best >= 0:
-            best: F64 | None = samples[found.best]
-            st.after_sampling(self._p, samples[found.best], x, y, th, swapped=False)
-        else:
-            best = None
-            # As TrajectoryPlanner enters escape mode after a blind escape of cost -1: remember
-            # this pose (unless already escaping); the reset checks run as after every return.
-            st.after_escape(self._p, x, y, th, -1.0)
-        self._limits = lim
-        self._timings.update(grids=t1 - t0, search=t2 - t1)
-        return _Search(
-            data=found.data,
-            block_max=found.block_max,
-            path_grid=path_grid,
-            goal_grid=goal_grid,
-            samples=_sample_set(smp, found, lim, cfg, p.heading_scoring),
-            best=best,
-            cost=found.best_cost,
-            escaped=False,
-            window=_window(lim),
-        )
+        return self._cycle.step(inp)
 
     def describe(
         self, inp: PlannerInput | None = None, decision: Decision | None = None
     ) -> WindowDescription:
         """The tick's velocity sets for ``plot-window`` (:mod:`dwatune.planners.description`)."""
-        return revisited_description(self._rp, self._h, inp, decision)
+        return revisited_description(self._p, self._h, inp, decision)

@@ -132,12 +132,11 @@ class SearchResult:
     """Per-sample outcome of one search, in sample order.
 
     ``terms`` (N, 4) is (path_dist, goal_dist, occ_cost, heading_diff), NaN where not scored;
-    ``rollouts`` holds every rollout when kept, else None. ``data`` is the costmap searched
-    and ``block_max`` its block maxima (what a later rollout on the same map needs).
+    ``rollouts`` holds every rollout when kept, else None. ``scene`` is the map searched (what
+    a later rollout on the same map reads).
     """
 
-    data: NDArray[np.uint8]
-    block_max: NDArray[np.uint8]
+    scene: RolloutMap
     status: NDArray[np.int8]
     total: F64
     terms: F64
@@ -223,8 +222,7 @@ def search(
     if keep_rollouts:
         rollouts = tuple(buf[offsets[i] : offsets[i] + npts[i]].copy() for i in range(n))
     return SearchResult(
-        data=data,
-        block_max=block_max,
+        scene=m,
         status=status,
         total=total,
         terms=terms,

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from dwatune.planners.params import RevisitedParams
+from dwatune.planners.revisited_dwa.params import RevisitedParams
 from dwatune.types import F64
 
 ADMISSIBLE_SETS = ("ellipse", "rectangle")

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from dwatune.planners.params import TrajectoryParams
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.planners.trajectory.search import (
     GROUP_ESCAPE,
     GROUP_FORWARD,

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from dwatune.planners.description import DynamicWindow, VelocitySpace, WindowDescription
-from dwatune.planners.params import TrajectoryParams
 from dwatune.planners.trajectory.candidates import parse_y_vels
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.types import Decision, PlannerInput
 
 GOAL_CLAMP = "vx at most the goal distance / sim_time, near the goal"

@@ -1,240 +1,73 @@
 """``trajectory``: base_local_planner's TrajectoryPlanner with its ROS wrapper's control cycle.
 
-One :meth:`TrajectoryPlanner.plan` is one computeVelocityCommands (planners.md section 2):
-transform and prune the plan, the goal checks (stop, rotate to goal), else findBestPath: the
-grids, the candidate blocks (A)-(E), the oscillation and escape state. The original hands the
-pose and odometry to createTrajectories as float32 (an Eigen::Vector3f); so does this planner.
+One :meth:`TrajectoryPlanner.plan` is one computeVelocityCommands (planners.md section 2): the
+wrapper's cycle (:mod:`.cycle`: plan transform and pruning, goal checks, stop, rotate to goal)
+around :class:`TrajectorySearch`, findBestPath: the grids, the candidate blocks (A)-(E), the
+oscillation and escape state. The original hands the pose and odometry to createTrajectories as
+float32 (an Eigen::Vector3f); so does this planner.
 """
 
 from __future__ import annotations
 
 import math
-import time
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from numpy.typing import NDArray
 
 from dwatune.errors import PlannerError
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.description import WindowDescription
-from dwatune.planners.params import TrajectoryParams
 from dwatune.planners.shared.footprint_cost import footprint_cells
 from dwatune.planners.shared.grids import densify_plan, goal_distance_grid, path_distance_grid
-from dwatune.planners.shared.plan import prune_plan, transform_plan
 from dwatune.planners.shared.raster import block_max as block_maxima
 from dwatune.planners.trajectory.candidates import (
-    Window,
     candidates,
     parse_y_vels,
     quat_yaw,
     sampling_window,
-    shortest_angular_distance,
 )
+from dwatune.planners.trajectory.cycle import ControlCycle, SearchInput, SearchOutcome
 from dwatune.planners.trajectory.describe import trajectory_description
 from dwatune.planners.trajectory.footprint import BLOCK_SHIFT
-from dwatune.planners.trajectory.rollout import (
-    RETURNED_ESCAPE,
-    RETURNED_LATERAL,
-    rollout,
-    step_counts,
-)
+from dwatune.planners.trajectory.params import TrajectoryParams
+from dwatune.planners.trajectory.rollout import RETURNED_ESCAPE, RETURNED_LATERAL, step_counts
 from dwatune.planners.trajectory.scene import SearchBuffers, rollout_config, rollout_map
 from dwatune.planners.trajectory.search import GROUP_NAMES, _tp_search_kernel
 from dwatune.planners.trajectory.state import TPState
-from dwatune.types import F64, Costmap, Decision, DecisionStatus, PlannerInput, SampleSet
-
-_ZERO = np.zeros(3)
+from dwatune.types import F64, Decision, PlannerInput, SampleSet
 
 
-def _f32(v: float) -> float:
+def as_float32(v: float) -> float:
+    """``v`` rounded to float32, as the original's Eigen::Vector3f holds the pose and odometry."""
     return float(np.float32(v))
 
 
-@dataclass(slots=True)
-class _Search:
-    """What findBestPath leaves behind: the grids, the sample set and the best sample."""
+class TrajectorySearch:
+    """TrajectoryPlanner::findBestPath: the distance grids, then the candidate blocks (A)-(E)
+    of createTrajectories (:mod:`.search`), and the oscillation and escape state they update.
 
-    data: NDArray[np.uint8]
-    block_max: NDArray[np.uint8]
-    path_grid: F64
-    goal_grid: F64
-    samples: SampleSet
-    best: F64 | None
-    cost: float
-    escaped: bool
-    window: Window
-
-
-class TrajectoryPlanner:
-    """base_local_planner's TrajectoryPlanner behind TrajectoryPlannerROS.
-
-    Every candidate's rollout stops at its first illegal pose, as the original's does. Without
-    ``keep_rollouts``, a forward or holonomic candidate whose cost can no longer beat the best
-    so far is only checked for legality: its status is exact, its total and occ_cost NaN (the
-    decision is the same; ``keep_rollouts=True`` computes every total, as plots need).
+    Without ``keep_rollouts``, a forward or holonomic candidate whose cost can no longer beat
+    the best so far is only checked for legality: its status is exact, its total and occ_cost
+    NaN (the decision is the same; ``keep_rollouts=True`` computes every total, as plots need).
     """
 
-    name: ClassVar[str] = "trajectory"
-    Params: ClassVar[type[TrajectoryParams]] = TrajectoryParams
-
-    def __init__(self, config: PlannerConfig[TrajectoryParams], keep_rollouts: bool = False):
-        p = config.params
-        for key in ("vx_samples", "vtheta_samples"):
-            if getattr(p, key) < 1:
-                msg = (
-                    f"{TrajectoryParams.NAMESPACE}/{key} must be at least 1, got {getattr(p, key)}"
-                )
-                raise PlannerError(msg)
-        for key in ("sim_granularity", "angular_sim_granularity"):
-            if not getattr(p, key) > 0.0:
-                msg = f"{TrajectoryParams.NAMESPACE}/{key} must be positive, got {getattr(p, key)}"
-                raise PlannerError(msg)
-        self._p = p
-        self._config = config
+    def __init__(
+        self, params: TrajectoryParams, footprint: F64, sim_period: float, keep_rollouts: bool
+    ) -> None:
+        self._p = params
+        self._footprint = footprint
+        self._h = sim_period
         self._keep = keep_rollouts
-        self._h = config.sim_period
-        self._y_vels = parse_y_vels(p.y_vels)
-        self.state = TPState()
+        self._y_vels = parse_y_vels(params.y_vels)
 
-    def get_state(self) -> dict[str, Any]:
-        """Return the oscillation, escape and goal-approach state as JSON values."""
-        return self.state.to_dict()
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state from :meth:`get_state`."""
-        self.state = TPState.from_dict(state)
-
-    # -- the cycle --------------------------------------------------------------------------
-
-    def plan(self, inp: PlannerInput) -> Decision:
-        """Run one computeVelocityCommands."""
-        t0 = time.perf_counter()
-        decision = self._cycle(inp)
-        decision.timings["plan"] = time.perf_counter() - t0
-        return decision
-
-    def _cycle(self, inp: PlannerInput) -> Decision:
+    def find_best_path(self, inp: SearchInput) -> SearchOutcome:
+        """findBestPath from the float32 pose and odometry; updates ``inp.state``."""
         p = self._p
-        if inp.plan is None or inp.plan.shape[0] == 0:
-            return Decision(_ZERO.copy(), DecisionStatus.NO_PLAN, "sampling")
-        plan = transform_plan(inp.plan, inp.pose, inp.costmap)
-        if p.prune_plan:
-            plan = prune_plan(plan, inp.pose)
-        if plan.shape[0] == 0:
-            return Decision(_ZERO.copy(), DecisionStatus.NO_PLAN, "sampling")
-        x, y = float(inp.pose[0]), float(inp.pose[1])
-        yaw = quat_yaw(float(inp.pose[2]))
-        goal_x, goal_y = float(plan[-1, 0]), float(plan[-1, 1])
-        goal_th = quat_yaw(float(plan[-1, 2]))
-        st = self.state
-        if st.xy_latch or math.hypot(goal_x - x, goal_y - y) <= p.xy_goal_tolerance:
-            if p.latch_xy_goal_tolerance:
-                st.xy_latch = True
-            if abs(shortest_angular_distance(yaw, goal_th)) <= p.yaw_goal_tolerance:
-                st.rotating_to_goal = False
-                st.xy_latch = False
-                return Decision(_ZERO.copy(), DecisionStatus.GOAL_REACHED, "goal_reached")
-            search = self._find_best_path(inp.costmap, plan, inp.pose, inp.velocity)
-            vel = inp.velocity
-            stopped = (
-                abs(vel[2]) <= p.rot_stopped_velocity
-                and abs(vel[0]) <= p.trans_stopped_velocity
-                and abs(vel[1]) <= p.trans_stopped_velocity
-            )
-            if not st.rotating_to_goal and not stopped:
-                return self._stop(inp, plan, search, x, y, yaw)
-            st.rotating_to_goal = True
-            return self._rotate(inp, plan, search, x, y, yaw, goal_th)
-        search = self._find_best_path(inp.costmap, plan, inp.pose, inp.velocity)
-        extras = {"window": [search.window.vx_min, search.window.vx_max,
-                             search.window.w_min, search.window.w_max]}  # fmt: skip
-        if search.best is None:
-            return Decision(
-                _ZERO.copy(),
-                DecisionStatus.NO_VALID_TRAJECTORY,
-                "sampling",
-                samples=search.samples,
-                extras=extras,
-            )
-        b = search.best
-        command = np.array([b[0], b[1], quat_yaw(float(b[2]))])
-        mode = "escape" if search.escaped else "sampling"
-        return Decision(
-            command, DecisionStatus.OK, mode, search.cost, samples=search.samples, extras=extras
-        )
-
-    # -- goal approach ----------------------------------------------------------------------
-
-    def _check(
-        self, inp: PlannerInput, plan: F64, search: _Search, x: float, y: float, yaw: float,
-        cmd: tuple[float, float, float],
-    ) -> float:  # fmt: skip
-        """TrajectoryPlanner::scoreTrajectory of ``cmd`` from the double-precision pose."""
-        vel = np.array([inp.velocity[0], inp.velocity[1], quat_yaw(float(inp.velocity[2]))])
-        m = rollout_map(
-            inp.costmap, self._config.footprint.vertices, search.block_max, search.path_grid,
-            search.goal_grid, plan,
-        )  # fmt: skip
-        cfg = rollout_config(self._p, inp.costmap, plan)
-        return rollout(m, cfg, np.array([x, y, yaw]), vel, np.array(cmd)).cost
-
-    def _stop(
-        self, inp: PlannerInput, plan: F64, search: _Search, x: float, y: float, yaw: float
-    ) -> Decision:
-        """stopWithAccLimits: decelerate every axis by one period, if that rollout is legal."""
-        p, h = self._p, self._h
-        v = inp.velocity
-        vel_yaw = quat_yaw(float(v[2]))
-
-        def down(value: float, acc: float) -> float:
-            return (-1.0 if value < 0.0 else 1.0) * max(0.0, abs(value) - acc * h)
-
-        cmd = (down(float(v[0]), p.acc_lim_x), down(float(v[1]), p.acc_lim_y),
-               down(vel_yaw, p.acc_lim_theta))  # fmt: skip
-        cost = self._check(inp, plan, search, x, y, yaw, cmd)
-        if cost >= 0.0:
-            return Decision(np.array(cmd), DecisionStatus.OK, "stop", cost)
-        return Decision(_ZERO.copy(), DecisionStatus.NO_VALID_TRAJECTORY, "stop")
-
-    def _rotate(
-        self, inp: PlannerInput, plan: F64, search: _Search, x: float, y: float, yaw: float,
-        goal_th: float,
-    ) -> Decision:  # fmt: skip
-        """rotateToGoal: turn in place toward the goal yaw within the acceleration limits."""
-        p, h = self._p, self._h
-        vel_yaw = quat_yaw(float(inp.velocity[2]))
-        diff = shortest_angular_distance(yaw, goal_th)
-        mip = p.min_in_place_vel_theta
-
-        # The wrapper bounds rotate-to-goal by its own max_rotational_vel, not max_vel_theta.
-        top = p.max_rotational_vel
-
-        def clamp(w: float) -> float:
-            if w > 0.0:
-                return min(top, max(mip, w))
-            return max(-top, min(-1.0 * mip, w))
-
-        w = clamp(diff)
-        sign = -1.0 if w < 0.0 else 1.0
-        w = sign * min(max(abs(w), abs(vel_yaw) - p.acc_lim_theta * h),
-                       abs(vel_yaw) + p.acc_lim_theta * h)  # fmt: skip
-        sign = -1.0 if w < 0.0 else 1.0
-        w = sign * min(math.sqrt(2 * p.acc_lim_theta * abs(diff)), abs(w))
-        w = clamp(w)
-        cost = self._check(inp, plan, search, x, y, yaw, (0.0, 0.0, w))
-        if cost >= 0.0:
-            return Decision(np.array([0.0, 0.0, w]), DecisionStatus.OK, "rotate_to_goal", cost)
-        return Decision(_ZERO.copy(), DecisionStatus.NO_VALID_TRAJECTORY, "rotate_to_goal")
-
-    # -- findBestPath -----------------------------------------------------------------------
-
-    def _find_best_path(self, costmap: Costmap, plan: F64, pose: F64, velocity: F64) -> _Search:
-        p = self._p
-        x, y, th = _f32(pose[0]), _f32(pose[1]), _f32(quat_yaw(float(pose[2])))
-        vx, vy, w = _f32(velocity[0]), _f32(velocity[1]), _f32(quat_yaw(float(velocity[2])))
-        cells = footprint_cells(costmap, self._config.footprint.vertices, x, y, th, fill=True)
+        costmap, plan, pose, velocity = inp.costmap, inp.plan, inp.pose, inp.velocity
+        f32 = as_float32
+        x, y, th = f32(pose[0]), f32(pose[1]), f32(quat_yaw(float(pose[2])))
+        vx, vy, w = f32(velocity[0]), f32(velocity[1]), f32(quat_yaw(float(velocity[2])))
+        cells = footprint_cells(costmap, self._footprint, x, y, th, fill=True)
         within = np.zeros(costmap.data.shape, dtype=np.bool_)
         within[cells[:, 1], cells[:, 0]] = True
         dense = densify_plan(plan, costmap.resolution)
@@ -243,13 +76,11 @@ class TrajectoryPlanner:
 
         data = np.ascontiguousarray(costmap.data)
         block_max = block_maxima(data, BLOCK_SHIFT)
-        st = self.state
+        st = inp.state
         win = sampling_window(p, self._h, x, y, vx, w, (float(plan[-1, 0]), float(plan[-1, 1])))
         samples, raw_w, group = candidates(p, win, st.escaping, self._y_vels)
         cfg = rollout_config(p, costmap, plan)
-        m = rollout_map(
-            costmap, self._config.footprint.vertices, block_max, path_grid, goal_grid, plan
-        )
+        m = rollout_map(costmap, self._footprint, block_max, path_grid, goal_grid, plan)
         steps = step_counts(samples, cfg)
         ncand = samples.shape[0]
         if self._keep:
@@ -300,17 +131,64 @@ class TrajectoryPlanner:
             chosen_rollout=best_traj[: npts[best]].copy() if commanded else None,
             rollouts=rollouts,
         )
-        return _Search(
-            data,
-            block_max,
-            path_grid,
-            goal_grid,
-            sample_set,
-            best_sample if commanded else None,
-            best_cost if commanded else math.nan,
-            commanded and returned == RETURNED_ESCAPE,
-            win,
+        window = [win.vx_min, win.vx_max, win.w_min, win.w_max]
+        return SearchOutcome(
+            scene=m,
+            config=cfg,
+            samples=sample_set,
+            best=best_sample if commanded else None,
+            cost=best_cost if commanded else math.nan,
+            escaped=commanded and returned == RETURNED_ESCAPE,
+            extras={"window": window},
         )
+
+
+class TrajectoryPlanner:
+    """base_local_planner's TrajectoryPlanner behind TrajectoryPlannerROS.
+
+    Every candidate's rollout stops at its first illegal pose, as the original's does. Without
+    ``keep_rollouts``, a forward or holonomic candidate whose cost can no longer beat the best
+    so far is only checked for legality: its status is exact, its total and occ_cost NaN (the
+    decision is the same; ``keep_rollouts=True`` computes every total, as plots need).
+    """
+
+    name: ClassVar[str] = "trajectory"
+    Params: ClassVar[type[TrajectoryParams]] = TrajectoryParams
+
+    def __init__(self, config: PlannerConfig[TrajectoryParams], keep_rollouts: bool = False):
+        p = config.params
+        for key in ("vx_samples", "vtheta_samples"):
+            if getattr(p, key) < 1:
+                msg = (
+                    f"{TrajectoryParams.NAMESPACE}/{key} must be at least 1, got {getattr(p, key)}"
+                )
+                raise PlannerError(msg)
+        for key in ("sim_granularity", "angular_sim_granularity"):
+            if not getattr(p, key) > 0.0:
+                msg = f"{TrajectoryParams.NAMESPACE}/{key} must be positive, got {getattr(p, key)}"
+                raise PlannerError(msg)
+        self._p = p
+        self._h = config.sim_period
+        search = TrajectorySearch(p, config.footprint.vertices, self._h, keep_rollouts)
+        # The wrapper bounds rotate-to-goal by its own max_rotational_vel, not max_vel_theta.
+        self._cycle = ControlCycle(p, search, self._h, p.max_rotational_vel)
+
+    @property
+    def state(self) -> TPState:
+        """The oscillation, escape and goal-approach state between cycles."""
+        return self._cycle.state
+
+    def get_state(self) -> dict[str, Any]:
+        """Return the oscillation, escape and goal-approach state as JSON values."""
+        return self._cycle.state.to_dict()
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from :meth:`get_state`."""
+        self._cycle.state = TPState.from_dict(state)
+
+    def plan(self, inp: PlannerInput) -> Decision:
+        """Run one computeVelocityCommands."""
+        return self._cycle.step(inp)
 
     def describe(
         self, inp: PlannerInput | None = None, decision: Decision | None = None

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields
-from typing import Any
+from typing import Any, Protocol
 
 from dwatune.errors import PlannerError
-from dwatune.planners.params import TrajectoryParams
 from dwatune.planners.trajectory.candidates import shortest_angular_distance
 from dwatune.types import F64
 
@@ -21,6 +20,17 @@ _FLAGS = (
     "stuck_left_strafe",
     "stuck_right_strafe",
 )
+
+
+class ResetParams(Protocol):
+    """The parameters that end the oscillation flags and escape mode (TrajectoryPlanner's)."""
+
+    @property
+    def oscillation_reset_dist(self) -> float: ...
+    @property
+    def escape_reset_dist(self) -> float: ...
+    @property
+    def escape_reset_theta(self) -> float: ...
 
 
 @dataclass(slots=True)
@@ -63,19 +73,19 @@ class TPState:
                 setattr(out, f.name, bool(value) if f.type == "bool" else float(value))
         return out
 
-    def _resets(self, p: TrajectoryParams, x: float, y: float, th: float) -> None:
+    def _resets(self, p: ResetParams, x: float, y: float, th: float) -> None:
         if math.hypot(x - self.prev_x, y - self.prev_y) > p.oscillation_reset_dist:
             for name in _FLAGS:
                 setattr(self, name, False)
 
-    def _escape_reset(self, p: TrajectoryParams, x: float, y: float, th: float) -> None:
+    def _escape_reset(self, p: ResetParams, x: float, y: float, th: float) -> None:
         far = math.hypot(x - self.escape_x, y - self.escape_y) > p.escape_reset_dist
         turned = abs(shortest_angular_distance(self.escape_theta, th)) > p.escape_reset_theta
         if far or turned:
             self.escaping = False
 
     def after_sampling(
-        self, p: TrajectoryParams, best: F64, x: float, y: float, th: float, swapped: bool
+        self, p: ResetParams, best: F64, x: float, y: float, th: float, swapped: bool
     ) -> None:
         """Update the flags after a legal result of (A)-(C), or of (D) when ``swapped``.
 
@@ -116,9 +126,7 @@ class TPState:
         self._resets(p, x, y, th)
         self._escape_reset(p, x, y, th)
 
-    def after_escape(
-        self, p: TrajectoryParams, x: float, y: float, th: float, cost: float
-    ) -> float:
+    def after_escape(self, p: ResetParams, x: float, y: float, th: float, cost: float) -> float:
         """Update the state after the escape sample; return its cost (-1 becomes +1)."""
         self._resets(p, x, y, th)
         if not self.escaping and cost > -2.0:

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 
 from dwatune.footprint import Footprint
 from dwatune.planners.dwa.generator import F32, Rollouts
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.types import F64, Costmap
 
 

@@ -28,7 +28,7 @@ from dwatune.planners.dwa.critics.map_grid import (
     UNREACHABLE,
     dwa_map_grid_costs,
 )
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.planners.shared.bfs import LazyGrids
 from dwatune.planners.shared.grids import densify_plan, path_seeds
 from dwatune.types import F64, Costmap

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from dwatune.planners.dwa.critics.base import Batch, Critic, Tick
 from dwatune.planners.dwa.generator import F32
-from dwatune.planners.params import DWAParams
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.types import F64
 
 REJECTED = -5.0
