@@ -8,7 +8,7 @@ import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Generic, Literal, TypeVar
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,11 +35,13 @@ from dwatune.recording.streams import (
     grid_message,
 )
 from dwatune.recording.tf import TfBuffer, TfRows
+from dwatune.recording.ticks import iter_ticks
+from dwatune.recording.timed import PlanSource as PlanSource  # the CLI names it from here
+from dwatune.recording.timed import Timed
 from dwatune.types import Frame
 
 log = logging.getLogger(__name__)
 S = TypeVar("S")
-PlanSource = Literal["recorded", "odom-future", "none"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,14 +68,6 @@ class ReadOptions:
         if not (math.isfinite(self.tf_tolerance_s) and 0.0 <= self.tf_tolerance_s <= 86_400.0):
             msg = f"tf tolerance {self.tf_tolerance_s} s: expected 0 to 86400 seconds"
             raise UsageError(msg)
-
-
-@dataclass(frozen=True, slots=True)
-class Timed(Generic[S]):
-    """A stream with its messages sorted by their time ``t`` on the replay's clock."""
-
-    stream: S
-    t: I64
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,8 +159,6 @@ class Recording:
             RecordingError: A needed input is missing, or the span is empty.
             TransformError: A frame cannot be transformed into the odom frame.
         """
-        from dwatune.recording.ticks import iter_ticks
-
         return iter_ticks(
             self,
             frequency,

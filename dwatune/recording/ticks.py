@@ -12,7 +12,7 @@ import logging
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import Literal, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,15 +20,45 @@ from numpy.typing import NDArray
 from dwatune.errors import RecordingError, TransformError, UsageError
 from dwatune.geometry import compose
 from dwatune.recording.odometry import check_twist, pose_velocity
-from dwatune.recording.streams import F64, I64, ScanStream
+from dwatune.recording.streams import (
+    F64,
+    I64,
+    OdomStream,
+    PoseListStream,
+    ScanStream,
+    TwistStream,
+)
+from dwatune.recording.tf import TfBuffer
+from dwatune.recording.timed import PlanSource, Timed
 from dwatune.types import Frame, Path2D, Scan
 
 log = logging.getLogger(__name__)
 
 VelocitySource = Literal["odometry", "poses"]
 
-if TYPE_CHECKING:
-    from dwatune.recording.load import PlanSource, Recording, Timed
+
+class Recording(Protocol):
+    """What the ticks are built from: a :class:`dwatune.recording.load.Recording`'s streams."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def odom_frame(self) -> str: ...
+    @property
+    def start_ns(self) -> int: ...
+    @property
+    def scans(self) -> tuple[Timed[ScanStream], ...]: ...
+    @property
+    def plan(self) -> Timed[PoseListStream] | None: ...
+    @property
+    def goal(self) -> Timed[PoseListStream] | None: ...
+    @property
+    def cmd(self) -> Timed[TwistStream] | None: ...
+    @property
+    def tf(self) -> TfBuffer: ...
+    def require_odom(self) -> Timed[OdomStream]:
+        """The odometry stream (RecordingError when there is none)."""
+        ...
 
 
 def _span(

@@ -7,9 +7,10 @@ from __future__ import annotations
 import dataclasses
 
 from dwatune.errors import RecordingError
-from dwatune.recording.load import ReadOptions, Recording, Timed, _read, _sorted
+from dwatune.recording.load import ReadOptions, Recording, _read, _sorted
 from dwatune.recording.source import open_source
 from dwatune.recording.streams import F64, PathBuilder, PoseListStream, ScanBuilder, ScanStream
+from dwatune.recording.timed import Timed
 
 
 class ScanWindows:
