@@ -24,10 +24,22 @@ def yaw_from_quaternion(x: ArrayLike, y: ArrayLike, z: ArrayLike, w: ArrayLike) 
     return np.asarray(np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)))
 
 
+def _single(p: FloatArray) -> bool:
+    return p.shape == (3,)
+
+
 def compose(a: ArrayLike, b: ArrayLike) -> FloatArray:
     """Return ``a * b``: the pose ``b``, given in frame ``a``, expressed in ``a``'s parent."""
     pa = np.asarray(a, dtype=np.float64)
     pb = np.asarray(b, dtype=np.float64)
+    if _single(pa) and _single(pb):
+        # One pose by one (the simulator's per-tick transforms): numpy's scalar maths, the
+        # same roundings as the broadcasting path, without its stack of 0-d arrays.
+        ax, ay, ayaw = pa[0], pa[1], pa[2]
+        bx, by, byaw = pb[0], pb[1], pb[2]
+        c1, s1 = np.cos(ayaw), np.sin(ayaw)
+        yaw1 = (ayaw + byaw + np.pi) % (2.0 * np.pi) - np.pi
+        return np.array([ax + c1 * bx - s1 * by, ay + s1 * bx + c1 * by, yaw1])
     c, s = np.cos(pa[..., 2]), np.sin(pa[..., 2])
     x = pa[..., 0] + c * pb[..., 0] - s * pb[..., 1]
     y = pa[..., 1] + s * pb[..., 0] + c * pb[..., 1]
@@ -37,6 +49,11 @@ def compose(a: ArrayLike, b: ArrayLike) -> FloatArray:
 def inverse(a: ArrayLike) -> FloatArray:
     """Return the inverse transform of ``a``, so that ``compose(a, inverse(a))`` is identity."""
     pa = np.asarray(a, dtype=np.float64)
+    if _single(pa):
+        ax, ay, ayaw = pa[0], pa[1], pa[2]
+        c1, s1 = np.cos(ayaw), np.sin(ayaw)
+        yaw1 = (-ayaw + np.pi) % (2.0 * np.pi) - np.pi
+        return np.array([-(c1 * ax + s1 * ay), s1 * ax - c1 * ay, yaw1])
     c, s = np.cos(pa[..., 2]), np.sin(pa[..., 2])
     x = -(c * pa[..., 0] + s * pa[..., 1])
     y = s * pa[..., 0] - c * pa[..., 1]

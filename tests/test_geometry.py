@@ -65,3 +65,15 @@ def test_interpolate_pose_matches_reference(a, b, r):
 def test_interpolate_crosses_pi_the_short_way():
     mid = interpolate_pose([0, 0, math.pi - 0.1], [0, 0, -math.pi + 0.1], 0.5)
     assert se2.angle_diff(mid[2], math.pi) < 1e-12
+
+
+wide = st.floats(-1e6, 1e6, allow_nan=False)
+any_pose = st.tuples(wide, wide, st.floats(-1e3, 1e3, allow_nan=False))
+
+
+@given(any_pose, any_pose)
+def test_single_pose_path_equals_the_broadcasting_path_bit_for_bit(a, b):
+    pa, pb = np.array(a), np.array(b)
+    assert np.array_equal(compose(pa, pb), compose(pa[None], pb[None])[0])
+    assert np.array_equal(inverse(pa), inverse(pa[None])[0])
+    assert compose(pa, pb).shape == inverse(pa).shape == (3,)

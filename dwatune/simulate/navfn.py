@@ -204,15 +204,53 @@ def make_plan(
     on the inflated ``costmap``. Raises NoPathError, naming the reason and the start and goal
     (as ``shown``, e.g. in another frame, when given). ``costs``, when given, is
     ``navfn_costs(costmap.data, allow_unknown)`` computed once for many plans."""
-    show_start, show_goal = (start, goal) if shown is None else shown
+    if costs is None:
+        costs = navfn_costs(costmap.data, allow_unknown)
+    s, g = _end_cells(costmap, start, goal, shown)
+    return _poses(costmap, _plan_cells(costmap, costs, s, g, start, goal, shown), goal)
+
+
+class Navfn:
+    """navfn on one global costmap that does not change: :func:`make_plan`'s plans, the
+    costs computed once. A plan depends only on the robot's and the goal's cells, so a
+    replan from the same cells (move_base replans at ``planner_frequency`` while the robot
+    moves a fraction of a cell) reuses the last plan's cells."""
+
+    def __init__(self, costmap: Costmap, allow_unknown: bool = True) -> None:
+        self.costmap = costmap
+        self.costs = navfn_costs(costmap.data, allow_unknown)
+        self._last: tuple[tuple[int, int], tuple[int, int], I64] | None = None
+
+    def plan(self, start: F64, goal: F64, shown: tuple[F64, F64] | None = None) -> F64:
+        """:func:`make_plan` from ``start`` to ``goal`` on this costmap."""
+        s, g = _end_cells(self.costmap, start, goal, shown)
+        if self._last is not None and self._last[:2] == (s, g):
+            cells = self._last[2]
+        else:
+            cells = _plan_cells(self.costmap, self.costs, s, g, start, goal, shown)
+            self._last = (s, g, cells)
+        return _poses(self.costmap, cells, goal)
+
+
+def _end_cells(
+    costmap: Costmap, start: F64, goal: F64, shown: tuple[F64, F64] | None
+) -> tuple[tuple[int, int], tuple[int, int]]:
     s = _cell(costmap, float(start[0]), float(start[1]))
     g = _cell(costmap, float(goal[0]), float(goal[1]))
     if s is None or g is None:
+        show_start, show_goal = (start, goal) if shown is None else shown
         which, p = ("start", show_start) if s is None else ("goal", show_goal)
         msg = f"the {which} ({p[0]:g}, {p[1]:g}) is off the global costmap"
         raise NoPathError(msg)
-    if costs is None:
-        costs = navfn_costs(costmap.data, allow_unknown)
+    return s, g
+
+
+def _plan_cells(
+    costmap: Costmap, costs: U8, s: tuple[int, int], g: tuple[int, int], start: F64,
+    goal: F64, shown: tuple[F64, F64] | None,
+) -> I64:  # fmt: skip
+    """The plan's cells (K, 2), robot first; NoPathError when there is none."""
+    show_start, show_goal = (start, goal) if shown is None else shown
     cost = costs.copy()
     # clearRobotCell: the robot's cell as a free cell (the outer ring stays an obstacle).
     ny, nx = cost.shape
@@ -231,13 +269,14 @@ def make_plan(
         msg = f"navfn found a potential but no path to the goal ({show_goal[0]:g},"
         msg += f" {show_goal[1]:g})"
         raise NoPathError(msg)
-    cells = cells[::-1]
+    return cells[::-1]
+
+
+def _poses(costmap: Costmap, cells: I64, goal: F64) -> F64:
     res = costmap.resolution
-    xy = np.stack(
-        [costmap.origin_x + cells[:, 0] * res, costmap.origin_y + cells[:, 1] * res], axis=1
-    )
-    plan = np.zeros((xy.shape[0] + 1, 3))
-    plan[:-1, :2] = xy
+    plan = np.zeros((cells.shape[0] + 1, 3))
+    plan[:-1, 0] = costmap.origin_x + cells[:, 0] * res
+    plan[:-1, 1] = costmap.origin_y + cells[:, 1] * res
     plan[-1] = goal
     return plan
 
@@ -249,4 +288,12 @@ def plan_length(plan: F64) -> float:
     return float(np.sum(np.hypot(*np.diff(plan[:, :2], axis=0).T)))
 
 
-__all__ = ["NoPathError", "descend", "make_plan", "navfn_costs", "plan_length", "potential"]
+__all__ = [
+    "Navfn",
+    "NoPathError",
+    "descend",
+    "make_plan",
+    "navfn_costs",
+    "plan_length",
+    "potential",
+]

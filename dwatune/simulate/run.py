@@ -41,7 +41,7 @@ from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile, resolve_profile
 from dwatune.simulate.config import SimConfig, sim_config
 from dwatune.simulate.metrics import Outcome, barn_score, smoothness
-from dwatune.simulate.navfn import U8, make_plan, navfn_costs, plan_length
+from dwatune.simulate.navfn import Navfn, plan_length
 from dwatune.simulate.raycast import cast_grid
 from dwatune.simulate.robot import Base
 from dwatune.simulate.world import OccupancyMap
@@ -90,7 +90,7 @@ class Loop:
     base: Base
     local: LocalCostmap
     plan: F64
-    navfn: U8  # navfn's costs of the global costmap, computed once
+    navfn: Navfn  # navfn on the global costmap, its costs computed once
     plan_id: int = 0
     scan: Scan | None = None
     timings: dict[str, float] = field(
@@ -167,10 +167,8 @@ def check_placement(world: OccupancyMap, footprint: Footprint, start: F64, goal:
         raise PlacementError(msg)
 
 
-def _plan(world: OccupancyMap, gcm: Costmap, costs: U8, pose: F64, goal: F64) -> F64:
-    grid_plan = make_plan(
-        gcm, world.to_grid(pose), world.to_grid(goal), shown=(pose, goal), costs=costs
-    )
+def _plan(world: OccupancyMap, navfn: Navfn, pose: F64, goal: F64) -> F64:
+    grid_plan = navfn.plan(world.to_grid(pose), world.to_grid(goal), shown=(pose, goal))
     return np.asarray(world.from_grid(grid_plan))
 
 
@@ -206,8 +204,8 @@ def run_simulation(
     body = Footprint.build(cp.footprint, cp.robot_radius, 0.0)
     check_placement(world, body, start_pose, goal_pose)
     gcm = global_costmap(world, prof)
-    costs = navfn_costs(gcm.data)
-    plan = _plan(world, gcm, costs, start_pose, goal_pose)
+    navfn = Navfn(gcm)
+    plan = _plan(world, navfn, start_pose, goal_pose)
     if g.shape[0] < 3 and plan.shape[0] >= 3:
         last = plan[-1, :2] - plan[-3, :2]
         goal_pose[2] = plan[-1, 2] = math.atan2(last[1], last[0])
@@ -215,7 +213,7 @@ def run_simulation(
     loop = Loop(
         world, prof, config, build_planner(cls, prof.config()),
         Base(config.base, start_pose, np.random.default_rng(config.seed)),
-        LocalCostmap(cp, prof.footprint), plan, costs,
+        LocalCostmap(cp, prof.footprint), plan, navfn,
     )  # fmt: skip
     return _drive(loop, gcm, goal_pose, body, timeout_s, recovery, reference, plan, goal_radius_m)
 
@@ -358,7 +356,7 @@ def _replan(loop: Loop, gcm: Costmap, goal: F64) -> None:
     failure keeps the previous plan."""
     t0 = time.perf_counter()
     try:
-        plan = _plan(loop.world, gcm, loop.navfn, loop.base.pose, goal)
+        plan = _plan(loop.world, loop.navfn, loop.base.pose, goal)
     except DwatuneError:
         return
     finally:
