@@ -8,8 +8,12 @@ simulated seconds (the run stops earlier if it ends), best and median of ``--rep
 with the benchmark's ``move_base_params.yaml`` (navfn replanned at 20 Hz) and with move_base's
 default ``planner_frequency`` of 0 (a plan at the start and on failures). The first run of
 each is a warm-up that compiles the kernels. The aim: at least 50 times real time on one
-core. First, navfn alone: one plan from the world's start to its goal (median, p90 and worst of
-``--plans``) against the plain reference of its potential (tests/reference/simulate.py). Run::
+core. Rates are given per wall second and per CPU second of the process (a loaded machine
+stretches the first); the non-planner rate leaves the local planner's time out of the count
+(the planners have benchmarks of their own). First, navfn alone: one plan from the world's
+start to its goal (median, p90 and worst of ``--plans``) against the plain reference of its
+potential (tests/reference/simulate.py), and one scan of the Jackal's laser from the start
+(the jump caster against the cell-by-cell cast_grid). Run::
 
     .venv/bin/python benchmarks/simulate.py [--world 0] [--seconds 20] [--repeat 3]
 """
@@ -30,7 +34,9 @@ sys.path[:0] = [str(HERE.parent)]
 
 from dwatune.planners.base import load_planner  # noqa: E402
 from dwatune.profiles import resolve_profile  # noqa: E402
+from dwatune.simulate.config import LaserSpec  # noqa: E402
 from dwatune.simulate.navfn import make_plan, navfn_costs  # noqa: E402
+from dwatune.simulate.raycast import GridCaster, cast_grid  # noqa: E402
 from dwatune.simulate.run import global_costmap, run_simulation  # noqa: E402
 from dwatune.simulate.world import OccupancyMap, load_map  # noqa: E402
 from tests.reference import simulate as ref  # noqa: E402
@@ -59,31 +65,79 @@ def main() -> None:
         "move_base defaults (planner_frequency 0)": common,
     }
     navfn_figures(world, sc, [*common, jackal], args.plans)
+    scan_figures(world, sc, args.plans)
     print(f"{sc['name']}, {args.planner}, {args.seconds:g} simulated s, best of {args.repeat}")
     sets = (
         ["DWAPlannerROS.max_vel_y=0", "DWAPlannerROS.min_vel_y=0"] if args.planner == "dwa" else []
     )
     for label, files in setups.items():
-        rates, shares = [], []
+        rates, cpu_rates, rest_rates, shares, rest_ms = [], [], [], [], []
         for i in range(args.repeat + 1):
+            c0 = time.process_time()
             result = run_simulation(
                 world, sc["start"], sc["goal"], args.planner, [*files, jackal], sets,
                 timeout_s=args.seconds, reference_length_m=sc["path_length"],
             )  # fmt: skip
+            cpu = time.process_time() - c0
             if i == 0:
                 continue  # warm-up: numba compiles or loads the kernels
-            t = result.timings
-            rates.append(result.outcome.time_s / t["total"])
-            shares.append({p: t[p] / t["total"] for p in PARTS})
+            t, sim = result.timings, result.outcome.time_s
+            rates.append(sim / t["total"])
+            cpu_rates.append(sim / cpu)
+            share = {p: t[p] / t["total"] for p in PARTS}
+            shares.append(share)
+            # The planner's share of the wall time, taken out of the CPU time.
+            rest_cpu = cpu * (1.0 - share["planning"])
+            rest_rates.append(sim / rest_cpu)
+            rest_ms.append(1e3 * rest_cpu / sim)
         o = result.outcome
-        best = max(rates)
-        share = shares[rates.index(best)]
+        best = max(cpu_rates)
+        k = cpu_rates.index(best)
         print(f"\n{label}: {o.status} at {o.time_s:.2f} s, {o.path_length_m:.2f} m ({o.reason})")
-        print(f"  simulated s per wall s: best {best:.1f}, median {statistics.median(rates):.1f},")
-        print(f"  worst {min(rates):.1f}; target 50")
-        parts = ", ".join(f"{p} {100 * share[p]:.0f}%" for p in PARTS)
-        rest = 100 * (1.0 - sum(share.values()))
+        print(
+            f"  simulated s per wall s: best {max(rates):.1f},"
+            f" median {statistics.median(rates):.1f}"
+        )
+        print(
+            f"  simulated s per CPU s: best {best:.1f}, median {statistics.median(cpu_rates):.1f},"
+        )
+        print(f"  worst {min(cpu_rates):.1f}; target 50")
+        print(
+            f"  without the local planner: {min(rest_ms):.1f} ms CPU per simulated s, "
+            f"{max(rest_rates):.1f} x real time (median {statistics.median(rest_rates):.1f})"
+        )
+        parts = ", ".join(f"{p} {100 * shares[k][p]:.0f}%" for p in PARTS)
+        rest = 100 * (1.0 - sum(shares[k].values()))
         print(f"  time shares (best run): {parts}, the rest {rest:.0f}%")
+
+
+def scan_figures(world: OccupancyMap, sc: dict[str, list[float]], n: int) -> None:
+    """Print one scan's wall time from the world's start: the jump caster against cast_grid."""
+    laser = LaserSpec()
+    angles = laser.angle_min + laser.angle_increment * np.arange(laser.beams)
+    origin = world.to_grid(np.asarray(sc["start"], dtype=np.float64))
+    caster = GridCaster(world.occupied, world.resolution)
+    occ = world.occupied
+    figures = {}
+    for name, cast in (
+        ("jump caster", lambda: caster.cast(origin, angles, laser.range_max)),
+        ("cast_grid", lambda: cast_grid(occ, world.resolution, origin, angles, laser.range_max)),
+    ):
+        cast()
+        times = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            cast()
+            times.append(1e3 * (time.perf_counter() - t0))
+        times.sort()
+        figures[name] = statistics.median(times)
+        print(
+            f"{laser.beams} beams of {laser.range_max:g} m, {name} (ms): median "
+            f"{figures[name]:.3f}, p90 {times[int(0.9 * (len(times) - 1))]:.3f}, "
+            f"worst {times[-1]:.3f}"
+        )
+    ratio = figures["cast_grid"] / figures["jump caster"]
+    print(f"  the jump caster takes 1/{ratio:.1f} of cast_grid's time\n")
 
 
 def navfn_figures(

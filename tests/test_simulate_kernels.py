@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from dwatune.geometry import compose
 from dwatune.simulate.navfn import descend, navfn_costs, potential
-from dwatune.simulate.raycast import cast_grid
+from dwatune.simulate.raycast import GridCaster, cast_grid
 from dwatune.simulate.robot import Base, BaseSpec
 from tests.reference import simulate as ref
 
@@ -105,6 +105,48 @@ def test_cast_grid_matches_reference(
     got = cast_grid(occ, res, pose, angles, range_max)
     want = ref.cast(occ, res, pose, angles, range_max)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+
+
+@st.composite
+def open_scenes(draw: st.DrawFn) -> tuple[np.ndarray, float, np.ndarray, np.ndarray, float]:
+    """Larger grids with few obstacle cells (BARN-like open space), where the rays jump."""
+    rows, cols = draw(st.integers(1, 45)), draw(st.integers(1, 45))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    occ = rng.random((rows, cols)) < draw(st.sampled_from([0.0, 0.002, 0.01, 0.03, 0.1]))
+    res = draw(st.sampled_from([0.05, 0.1, 0.37]))
+    inside = st.floats(0.02, 0.98)
+    x = (draw(st.integers(-3, cols + 2)) + draw(inside)) * res
+    y = (draw(st.integers(-3, rows + 2)) + draw(inside)) * res
+    yaw = draw(st.floats(-math.pi, math.pi))
+    angles = np.asarray(draw(st.lists(st.floats(-math.pi, math.pi), min_size=1, max_size=8)))
+    return occ, res, np.array([x, y, yaw]), angles, draw(st.floats(0.0, 30.0))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.one_of(scenes(), open_scenes()))
+def test_grid_caster_matches_reference(
+    scene: tuple[np.ndarray, float, np.ndarray, np.ndarray, float],
+) -> None:
+    occ, res, pose, angles, range_max = scene
+    got = GridCaster(occ, res).cast(pose, angles, range_max)
+    want = ref.cast(occ, res, pose, angles, range_max)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+
+
+def test_grid_caster_walls_and_axis_rays() -> None:
+    occ = np.zeros((40, 60), dtype=bool)
+    occ[:, 45] = True  # a wall at x in [4.5, 4.6), far enough for jumps before it
+    caster = GridCaster(occ, 0.1)
+    angles = np.array([0.0, math.pi, math.pi / 4, math.pi / 2, -math.pi / 2])
+    r = caster.cast(np.array([0.55, 1.05, 0.0]), angles, 30.0)
+    np.testing.assert_allclose(r, cast_grid(occ, 0.1, np.array([0.55, 1.05, 0.0]), angles, 30.0))
+    assert r[0] == pytest.approx(3.95)
+    assert r[1] == r[3] == r[4] == math.inf
+    assert caster.cast(np.array([4.55, 1.05, 0.0]), np.zeros(1), 5.0)[0] == 0.0
+    empty = GridCaster(np.zeros((5, 5), dtype=bool), 0.1)
+    assert empty.cast(np.array([0.25, 0.25, 0.3]), np.zeros(3), 30.0).tolist() == [math.inf] * 3
+    with pytest.raises(ValueError, match="pose"):
+        caster.cast(np.zeros(2), np.zeros(1), 1.0)
 
 
 def test_cast_grid_walls() -> None:

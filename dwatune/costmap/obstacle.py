@@ -206,6 +206,7 @@ class ObstacleLayer:
         self.origin = origin
         self._line: I64 = np.empty(max(size_x, size_y) + 1, dtype=np.int64)
         self._polygon: F64 | None = None
+        self._clouds: list[tuple[Scan, tuple[F64, F64]]] = []
 
     def recentre(self, x: float, y: float) -> None:
         """``updateOrigin`` for the rolling window centred on ``(x, y)``."""
@@ -222,25 +223,34 @@ class ObstacleLayer:
         size_y, size_x = self.grid.shape
         flat = self.grid.reshape(-1)
         ox, oy = self.origin
-        clouds = [(s, scan_cloud(s, p.inf_is_valid)) for s in scans if p.clearing or p.marking]
+        clouds = [(s, self._cloud(s)) for s in scans if p.clearing or p.marking]
         if p.clearing:
-            for scan, cloud in clouds:
+            for scan, (cx, cy) in clouds:
                 _clear_kernel(
                     flat, size_x, size_y, ox, oy, p.resolution, float(scan.origin[0]),
-                    float(scan.origin[1]), cloud[:, 0].copy(), cloud[:, 1].copy(),
-                    p.raytrace_range, bounds, self._line,
+                    float(scan.origin[1]), cx, cy, p.raytrace_range, bounds, self._line,
                 )  # fmt: skip
         if p.marking:
-            for scan, cloud in clouds:
+            for scan, (cx, cy) in clouds:
                 _mark_kernel(
                     flat, size_x, size_y, ox, oy, p.resolution, float(scan.origin[0]),
-                    float(scan.origin[1]), cloud[:, 0].copy(), cloud[:, 1].copy(),
-                    p.obstacle_range * p.obstacle_range, bounds,
+                    float(scan.origin[1]), cx, cy, p.obstacle_range * p.obstacle_range, bounds,
                 )  # fmt: skip
         self._polygon = place_footprint(self.footprint, x, y, yaw)
         for vx, vy in self._polygon:
             bounds[0], bounds[1] = min(vx, bounds[0]), min(vy, bounds[1])
             bounds[2], bounds[3] = max(vx, bounds[2]), max(vy, bounds[3])
+
+    def _cloud(self, scan: Scan) -> tuple[F64, F64]:
+        """:func:`scan_cloud`'s x and y columns, reused while the same scan object comes again
+        (an update cycle faster than the laser marks the latest scan more than once)."""
+        for kept, xy in self._clouds:
+            if kept is scan:
+                return xy
+        cloud = scan_cloud(scan, self.params.inf_is_valid)
+        xy = (np.ascontiguousarray(cloud[:, 0]), np.ascontiguousarray(cloud[:, 1]))
+        self._clouds = [*self._clouds[-3:], (scan, xy)]
+        return xy
 
     def update_costs(self, master: U8, x0: int, y0: int, xn: int, yn: int) -> None:
         """Clear the footprint in the layer, then max it into ``master`` over the box."""

@@ -23,6 +23,7 @@ whenever move_base would replan); a failed replan keeps the previous plan.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Sequence
@@ -42,7 +43,7 @@ from dwatune.profiles import Profile, resolve_profile
 from dwatune.simulate.config import SimConfig, sim_config
 from dwatune.simulate.metrics import Outcome, barn_score, smoothness
 from dwatune.simulate.navfn import Navfn, plan_length
-from dwatune.simulate.raycast import cast_grid
+from dwatune.simulate.raycast import GridCaster
 from dwatune.simulate.robot import Base
 from dwatune.simulate.world import OccupancyMap
 from dwatune.types import F64, Costmap, Decision, DecisionStatus, PlannerInput, Scan
@@ -124,7 +125,7 @@ def simulated_scan(loop: Loop, time_ns: int) -> Scan:
     mount = np.asarray(laser.pose, dtype=np.float64)
     angles = laser.angle_min + laser.angle_increment * np.arange(laser.beams)
     origin = loop.world.to_grid(compose(loop.base.pose, mount))
-    ranges = cast_grid(loop.world.occupied, loop.world.resolution, origin, angles, laser.range_max)
+    ranges = _caster(loop.world).cast(origin, angles, laser.range_max)
     if laser.scan_noise > 0.0:
         ranges = ranges + loop.base.rng.normal(0.0, laser.scan_noise, ranges.shape[0])
     beams = np.where(ranges <= laser.range_max, ranges, np.inf).astype(np.float32)
@@ -132,6 +133,12 @@ def simulated_scan(loop: Loop, time_ns: int) -> Scan:
         "/scan", laser.frame_id, time_ns, compose(loop.base.odom, mount), laser.angle_min,
         laser.angle_increment, laser.range_min, laser.range_max, beams,
     )  # fmt: skip
+
+
+@functools.lru_cache(maxsize=8)
+def _caster(world: OccupancyMap) -> GridCaster:
+    """The world's ray caster, built once per world (its distance grid costs a few ms)."""
+    return GridCaster(world.occupied, world.resolution)
 
 
 def global_costmap(world: OccupancyMap, profile: Profile[Any]) -> Costmap:
