@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated
 
@@ -24,18 +25,36 @@ def _numbers(text: str, option: str, counts: tuple[int, ...]) -> list[float]:
     return values
 
 
+def _pose_text(pose: Sequence[float]) -> str:
+    return ", ".join(f"{v:.3f}" for v in pose)
+
+
 def command(
     ctx: typer.Context,
+    recording: Annotated[
+        Path | None,
+        typer.Argument(
+            help="A recording to simulate in: its /map or a map of its scans, its first pose "
+            "and its goal (or last pose).",
+            show_default=False,
+        ),
+    ] = None,
     map_file: Annotated[
-        Path, typer.Option("--map", help="A map_server map.yaml (with its PGM/PNG image).")
-    ],
-    start: Annotated[str, typer.Option(help="Start pose x,y,yaw in the map frame (m, rad).")],
-    goal: Annotated[str, typer.Option(help="Goal x,y or x,y,yaw in the map frame.")],
-    planner: Annotated[str, typer.Option(help="Local planner name (`dwatune planners`).")],
+        Path | None, typer.Option("--map", help="A map_server map.yaml (with its PGM/PNG image).")
+    ] = None,
+    start: Annotated[
+        str | None,
+        typer.Option(help="Start pose x,y,yaw in the map frame (m, rad); with REC: its first."),
+    ] = None,
+    goal: Annotated[
+        str | None,
+        typer.Option(help="Goal x,y or x,y,yaw in the map frame; with REC, its goal or last pose."),
+    ] = None,
+    planner: Annotated[str, typer.Option(help="Local planner name (`dwatune planners`).")] = "",
     profile: Annotated[
-        list[Path],
+        list[Path] | None,
         typer.Option(help="move_base parameter files, merged in order (repeatable)."),
-    ],
+    ] = None,
     set_: Annotated[
         list[str] | None, typer.Option("--set", help="Override KEY=VALUE (repeatable).")
     ] = None,
@@ -43,27 +62,73 @@ def command(
     no_recovery: Annotated[
         bool, typer.Option("--no-recovery", help="Turn move_base's recoveries off.")
     ] = False,
+    record: Annotated[
+        Path | None,
+        typer.Option(help="Write the run as a recording (.bag: ROS 1, .mcap: ROS 2) for replay."),
+    ] = None,
+    world: Annotated[
+        str, typer.Option(help="With REC: the world from its map, its scans, or auto (map first).")
+    ] = "auto",
+    resolution: Annotated[
+        float, typer.Option(help="With REC and --world scans: the map's cell size (m).")
+    ] = 0.05,
     as_json: Annotated[bool, typer.Option("--json", help="Print the outcome as JSON.")] = False,
 ) -> None:
-    """Drive the planner from --start to --goal on a simulated robot; print the outcome."""
+    """Drive the planner from the start to the goal on a simulated robot; print the outcome.
+
+    The world is --map with --start and --goal, or a recording's (REC)."""
     with user_errors(ctx):
         from dwatune.simulate.run import run_simulation
         from dwatune.simulate.world import load_map
 
-        s = _numbers(start, "--start", (3,))
-        g = _numbers(goal, "--goal", (2, 3))
+        if (recording is None) == (map_file is None):
+            msg = (
+                "give a recording (REC) or --map, not both"
+                if recording
+                else "nothing to simulate in: give a recording (REC), or --map with --start"
+                " and --goal"
+            )
+            raise UsageError(msg)
+        if not planner:
+            raise UsageError("--planner is required (`dwatune planners` lists them)")
+        if world not in ("auto", "map", "scans"):
+            msg = f"--world {world!r}: expected auto, map or scans"
+            raise UsageError(msg)
         if not timeout > 0.0:
             msg = f"--timeout must be positive, got {timeout}"
             raise UsageError(msg)
-        world = load_map(map_file)
+        laser = None
+        about: list[tuple[str, str]] = []
+        if recording is not None:
+            from dwatune.simulate.mapping import recorded_task
+
+            task = recorded_task([recording], world, resolution)  # type: ignore[arg-type]
+            grid, laser = task.world, task.laser
+            s = _numbers(start, "--start", (3,)) if start else list(task.start)
+            g = _numbers(goal, "--goal", (2, 3)) if goal else list(task.goal)
+            about = [
+                ("world", f"{task.world_from} of {recording.name} ({grid.width} x {grid.height}"
+                 f" cells of {grid.resolution:g} m, frame {task.frame})"),
+                ("start", f"{_pose_text(s)}" + ("" if start else " (its first pose)")),
+                ("goal", f"{_pose_text(g)}" + ("" if goal else f" ({task.goal_from})")),
+            ]  # fmt: skip
+        else:
+            assert map_file is not None
+            if start is None or goal is None:
+                raise UsageError("--map needs --start x,y,yaw and --goal x,y[,yaw]")
+            s = _numbers(start, "--start", (3,))
+            g = _numbers(goal, "--goal", (2, 3))
+            grid = load_map(map_file)
         result = run_simulation(
-            world, s, g, planner, profile, set_ or [], timeout, recovery=not no_recovery
-        )
+            grid, s, g, planner, profile or [], set_ or [], timeout, recovery=not no_recovery,
+            record=record, laser=laser,
+        )  # fmt: skip
     o = result.outcome
     if as_json:
         stdout.print(json.dumps(o.as_dict(), indent=2), soft_wrap=True, markup=False)
         return
     rows = [
+        *about,
         ("outcome", f"{o.status} ({o.reason})"),
         ("time", f"{o.time_s:.2f} s"),
         ("path length", f"{o.path_length_m:.2f} m"),
@@ -73,5 +138,7 @@ def command(
         ("recoveries", str(o.recoveries)),
         ("BARN score", f"{o.barn_score:.4f} (reference length {o.reference_length_m:.2f} m)"),
     ]
+    if record is not None:
+        rows.append(("recording", str(record)))
     for name, value in rows:
         stdout.print(f"{name:14} {value}", soft_wrap=True, markup=False)

@@ -83,12 +83,14 @@ class Supervisor:
 
 @dataclass(frozen=True, slots=True)
 class SimConfig:
-    """A run's robot, laser, supervisor and random seed."""
+    """A run's robot, laser, supervisor and random seed; ``laser_set`` says whether a profile's
+    ``dwatune:`` block described the laser (else it is the default one)."""
 
     base: BaseSpec
     laser: LaserSpec
     supervisor: Supervisor = field(default_factory=Supervisor)
     seed: int = 0
+    laser_set: bool = False
 
 
 _TOP = ("kinematics", "acceleration", "integration_step", "laser", "realism")
@@ -174,6 +176,7 @@ def sim_config(files: Sequence[Path | str], params: Any) -> SimConfig:
     laser = LaserSpec()
     sup = Supervisor()
     seed = 0
+    laser_set = False
     sup_fields = {f.name for f in fields(Supervisor)}
     for name, doc in _documents(files):
         for key in sup_fields & set(doc):
@@ -209,6 +212,7 @@ def sim_config(files: Sequence[Path | str], params: Any) -> SimConfig:
         if "laser" in block:
             lb = _mapping(block["laser"], f"{where}.laser")
             _check_keys(lb, _LASER, f"{where}.laser")
+            laser_set = True
             for key, value in lb.items():
                 w = f"{where}.laser.{key}"
                 if key == "pose":
@@ -242,4 +246,4 @@ def sim_config(files: Sequence[Path | str], params: Any) -> SimConfig:
         msg = f"dwatune.laser: range_max ({laser.range_max}) must exceed range_min"
         msg += f" ({laser.range_min})"
         raise ProfileError(msg)
-    return SimConfig(base, laser, sup, seed)
+    return SimConfig(base, laser, sup, seed, laser_set)

@@ -1,8 +1,10 @@
 """The closed loop: a move_base-like supervisor driving a simulated robot with a local planner.
 
-Each control tick (``controller_frequency``) :func:`control_tick` builds what the planner sees
-(the local costmap updated from the latest simulated scan, the odometry, the global plan moved
-from ``map`` into ``odom``) and asks the planner; the supervisor acts on its decision as
+The simulated robot publishes its odometry, scans, tf and plans (:mod:`dwatune.simulate.record`),
+and each control tick (``controller_frequency``, on the same tick grid a replay of the run's
+recording has) is a frame made from those messages, planned by the tick engine
+(:class:`~dwatune.engine.Engine`: the local costmap updated from the latest scan, the planner
+asked), as a replay plans a recording's frames; the supervisor acts on the decision as
 move_base's ``executeCycle`` does:
 
 - GOAL_REACHED ends the run: succeeded;
@@ -18,7 +20,11 @@ A costmap reset here starts the local costmap afresh (the original clears only t
 beyond a distance; in a static world the next scan marks the same obstacles again). The
 rotation turns one full circle at rotate_recovery's defaults (0.4 to 1.0 rad/s, 3.2 rad/s^2)
 without checking the costmap. The plan is made at ``planner_frequency`` (0: at the start and
-whenever move_base would replan); a failed replan keeps the previous plan.
+whenever move_base would replan); a failed replan keeps the previous plan. A replan asked for by
+a tick's decision is made at the next scan or tick, from the pose then (move_base's planner
+thread runs between control cycles), so that a tick's frame never sees a plan made after it.
+The base integrates at the profile's ``integration_step``, shortened where needed so that a
+whole number of steps fills the control period.
 """
 
 from __future__ import annotations
@@ -26,7 +32,8 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from contextlib import nullcontext
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -34,18 +41,21 @@ import numpy as np
 
 from dwatune.costmap import LocalCostmap, inflate
 from dwatune.costmap.clearance import ObstacleDistance
+from dwatune.engine import BuiltCostmaps, Engine
 from dwatune.errors import DwatuneError
 from dwatune.footprint import Footprint
-from dwatune.geometry import compose, inverse, wrap_angle
-from dwatune.planners.base import Planner, build_planner, load_planner
+from dwatune.geometry import compose, wrap_angle
+from dwatune.planners.base import load_planner
 from dwatune.profiles import Profile, resolve_profile
-from dwatune.simulate.config import SimConfig, sim_config
+from dwatune.recording.writer import RecordingWriter
+from dwatune.simulate.config import LaserSpec, SimConfig, sim_config
 from dwatune.simulate.metrics import Outcome, barn_score, smoothness
 from dwatune.simulate.navfn import U8, make_plan, navfn_costs, plan_length
 from dwatune.simulate.raycast import cast_grid
+from dwatune.simulate.record import ODOM, SIM_START_NS, Published, open_writer
 from dwatune.simulate.robot import Base
 from dwatune.simulate.world import OccupancyMap
-from dwatune.types import F64, Costmap, Decision, DecisionStatus, PlannerInput, Scan
+from dwatune.types import F64, Costmap, Decision, DecisionStatus
 
 ROTATE_MAX, ROTATE_MIN, ROTATE_ACC, ROTATE_TOLERANCE = 1.0, 0.4, 3.2, 0.1
 
@@ -69,30 +79,32 @@ class Trace:
 
 @dataclass(frozen=True, slots=True)
 class SimulationResult:
-    """A finished run: its outcome, the per-tick trace, the first global plan (map) and the
-    wall seconds spent in each part (``scan``, ``costmap``, ``planning``, ``global_planner``,
-    ``total``)."""
+    """A finished run: its outcome, the per-tick trace, the first global plan (map), the wall
+    seconds spent in each part (``scan``, ``costmap``, ``planning``, ``global_planner``,
+    ``total``) and the engine's row of every planned tick (the replay's columns)."""
 
     outcome: Outcome
     trace: Trace
     plan: F64
     timings: dict[str, float]
+    rows: list[dict[str, Any]] = field(default_factory=list)
 
 
 @dataclass(slots=True)
 class Loop:
-    """The state one control tick reads and changes."""
+    """The state the supervisor reads and changes."""
 
     world: OccupancyMap
     profile: Profile[Any]
     config: SimConfig
-    planner: Planner
+    engine: Engine
     base: Base
-    local: LocalCostmap
-    plan: F64
+    published: Published
+    gcm: Costmap
     navfn: U8  # navfn's costs of the global costmap, computed once
-    plan_id: int = 0
-    scan: Scan | None = None
+    goal: F64
+    replan_due: bool = False
+    rows: list[dict[str, Any]] = field(default_factory=list)
     timings: dict[str, float] = field(
         default_factory=lambda: dict.fromkeys(
             ("scan", "costmap", "planning", "global_planner"), 0.0
@@ -100,38 +112,35 @@ class Loop:
     )
 
 
-def control_tick(loop: Loop, time_ns: int) -> Decision:
-    """One planning cycle: update the local costmap from the latest scan at the odometry pose,
-    move the plan into ``odom`` with the current ``map -> odom`` and ask the planner."""
-    t0 = time.perf_counter()
-    odom_pose = loop.base.odom.copy()
-    scans = [loop.scan] if loop.scan is not None else []
-    costmap = loop.local.update(odom_pose, scans, time_ns)
-    plan_odom = compose(inverse(loop.base.map_to_odom), loop.plan)
-    inp = PlannerInput(
-        costmap, odom_pose, loop.base.measured.copy(), plan_odom, time_ns, loop.plan_id
-    )
-    t1 = time.perf_counter()
-    decision = loop.planner.plan(inp)
-    loop.timings["costmap"] += t1 - t0
-    loop.timings["planning"] += time.perf_counter() - t1
-    return decision
+def scan_costmaps(profile: Profile[Any]) -> BuiltCostmaps:
+    """The local costmap the engine updates from the scans, in ``odom`` (as a replay's)."""
+
+    def fresh() -> LocalCostmap:
+        return LocalCostmap(profile.costmap, profile.footprint, frame_id=ODOM)
+
+    return BuiltCostmaps(fresh(), fresh)
 
 
-def simulated_scan(loop: Loop, time_ns: int) -> Scan:
-    """A scan cast in the world from the true laser pose, placed at the odometry's laser pose."""
-    laser = loop.config.laser
+def cast_scan(world: OccupancyMap, laser: LaserSpec, base: Base) -> F64:
+    """The laser's ranges cast in the world from its true pose (with the scan noise drawn from
+    the base's generator); +inf where nothing is within range."""
     mount = np.asarray(laser.pose, dtype=np.float64)
     angles = laser.angle_min + laser.angle_increment * np.arange(laser.beams)
-    origin = loop.world.to_grid(compose(loop.base.pose, mount))
-    ranges = cast_grid(loop.world.occupied, loop.world.resolution, origin, angles, laser.range_max)
+    origin = world.to_grid(compose(base.pose, mount))
+    ranges = cast_grid(world.occupied, world.resolution, origin, angles, laser.range_max)
     if laser.scan_noise > 0.0:
-        ranges = ranges + loop.base.rng.normal(0.0, laser.scan_noise, ranges.shape[0])
-    beams = np.where(ranges <= laser.range_max, ranges, np.inf).astype(np.float32)
-    return Scan(
-        "/scan", laser.frame_id, time_ns, compose(loop.base.odom, mount), laser.angle_min,
-        laser.angle_increment, laser.range_min, laser.range_max, beams,
-    )  # fmt: skip
+        ranges = ranges + base.rng.normal(0.0, laser.scan_noise, ranges.shape[0])
+    return np.where(ranges <= laser.range_max, ranges, np.inf)
+
+
+def _planned_tick(loop: Loop, index: int, t_ns: int) -> Decision:
+    """The tick's frame from the published messages, planned by the engine."""
+    tick = loop.engine.step(loop.published.frame(index, t_ns))
+    loop.timings["costmap"] += tick.row["costmap_ms"] / 1e3
+    loop.timings["planning"] += tick.row["plan_ms"] / 1e3
+    loop.rows.append(tick.row)
+    loop.published.decision(t_ns, tick.decision)
+    return tick.decision
 
 
 def global_costmap(world: OccupancyMap, profile: Profile[Any]) -> Costmap:
@@ -185,19 +194,25 @@ def run_simulation(
     recovery: bool = True,
     reference_length_m: float | None = None,
     goal_radius_m: float | None = None,
+    record: Path | None = None,
+    laser: LaserSpec | None = None,
 ) -> SimulationResult:
     """Drive ``planner_name`` with ``profile`` files (and ``--set`` overrides) from ``start``
     ``[x, y, yaw]`` to ``goal`` ``[x, y]`` or ``[x, y, yaw]`` (map frame) in ``world``.
 
     Without a goal yaw the goal faces along the plan's last leg. ``recovery`` False turns
     every recovery off. With ``goal_radius_m`` the run also succeeds once the true pose is that
-    close to the goal at a control tick (BARN's rule). Raises PlacementError for a start or
-    goal off the map or in an obstacle, NoPathError when the global planner finds no path,
-    before any step.
+    close to the goal at a control tick (BARN's rule). ``record`` (``.bag`` or ``.mcap``)
+    writes the run as a recording (:mod:`dwatune.simulate.record`). ``laser`` replaces the
+    laser of the profile's ``dwatune:`` block when that has none. Raises PlacementError for a
+    start or goal off the map or in an obstacle, NoPathError when the global planner finds no
+    path, RecordingError when ``record`` cannot be written, all before any step.
     """
     cls = load_planner(planner_name)
     prof = resolve_profile(cls.Params, list(profile), list(sets))
     config = sim_config(list(profile), prof.params)
+    if laser is not None and not config.laser_set:
+        config = replace(config, laser=replace(laser, scan_noise=config.laser.scan_noise))
     start_pose = np.asarray(start, dtype=np.float64).reshape(3)
     goal_pose = np.zeros(3)
     g = np.asarray(goal, dtype=np.float64).reshape(-1)
@@ -212,29 +227,33 @@ def run_simulation(
         last = plan[-1, :2] - plan[-3, :2]
         goal_pose[2] = plan[-1, 2] = math.atan2(last[1], last[0])
     reference = plan_length(plan) if reference_length_m is None else reference_length_m
-    loop = Loop(
-        world, prof, config, build_planner(cls, prof.config()),
-        Base(config.base, start_pose, np.random.default_rng(config.seed)),
-        LocalCostmap(cp, prof.footprint), plan, costs,
-    )  # fmt: skip
-    return _drive(loop, gcm, goal_pose, body, timeout_s, recovery, reference, plan, goal_radius_m)
+    period_ns = round(1e9 / prof.controller_frequency)
+    per_tick = max(1, round(period_ns / (config.base.step_s * 1e9)))
+    spec = replace(config.base, step_s=period_ns / per_tick / 1e9)
+    with open_writer(record) if record is not None else nullcontext() as writer:
+        loop = Loop(
+            world, prof, replace(config, base=spec),
+            Engine.build(cls, prof, scan_costmaps(prof), SIM_START_NS),
+            Base(spec, start_pose, np.random.default_rng(config.seed)),
+            Published(config.laser, writer if isinstance(writer, RecordingWriter) else None),
+            gcm, costs, goal_pose,
+        )  # fmt: skip
+        loop.published.start(SIM_START_NS, world, goal_pose)
+        loop.published.global_plan(SIM_START_NS, plan)
+        return _drive(loop, body, timeout_s, recovery, reference, plan, goal_radius_m, per_tick)
 
 
 def _drive(
-    loop: Loop, gcm: Costmap, goal: F64, body: Footprint, timeout_s: float, recovery: bool,
-    reference: float, first_plan: F64, goal_radius_m: float | None,
+    loop: Loop, body: Footprint, timeout_s: float, recovery: bool, reference: float,
+    first_plan: F64, goal_radius_m: float | None, per_tick: int,
 ) -> SimulationResult:  # fmt: skip
     wall = time.perf_counter()
-    cfg, base = loop.config, loop.base
+    cfg, base, pub, goal = loop.config, loop.base, loop.published, loop.goal
     sup = cfg.supervisor
-    step_ns = round(cfg.base.step_s * 1e9)
-    per_tick = max(1, round(1.0 / (loop.profile.controller_frequency * cfg.base.step_s)))
+    period_ns = round(1e9 / loop.profile.controller_frequency)
     per_scan = max(1, round(1.0 / (cfg.laser.rate * cfg.base.step_s)))
-    per_plan = (
-        max(1, round(1.0 / (sup.planner_frequency * cfg.base.step_s)))
-        if sup.planner_frequency > 0.0
-        else 0
-    )
+    plan_period_ns = round(1e9 / sup.planner_frequency) if sup.planner_frequency > 0.0 else 0
+    next_plan_ns = plan_period_ns
     behaviours = (
         ["reset", "rotate", "reset", "rotate"] if recovery and sup.recovery_behavior_enabled else []
     )
@@ -252,13 +271,17 @@ def _drive(
     poses: list[F64] = []  # the true poses (n, 3) stepped since the last control tick
     k = 0
     while True:
-        t_ns = k * step_ns
-        t = t_ns / 1e9
+        rel_ns = k * period_ns // per_tick
+        t_ns, t = SIM_START_NS + rel_ns, rel_ns / 1e9
+        pub.odometry(t_ns, base.odom, base.measured)
+        if loop.replan_due:
+            _replan(loop, t_ns)
         if k % per_scan == 0:
             t0 = time.perf_counter()
-            loop.scan = simulated_scan(loop, t_ns)
+            pub.scan_ranges(t_ns, cast_scan(loop.world, cfg.laser, base))
             loop.timings["scan"] += time.perf_counter() - t0
         if k % per_tick == 0:
+            pub.map_to_odom(t_ns, base.map_to_odom)
             if poses:
                 clear = distance.along(body, loop.world.to_grid(np.concatenate(poses)))
                 min_clear = min(min_clear, clear)
@@ -275,8 +298,9 @@ def _drive(
                 break
             if t >= timeout_s:
                 break
-            if per_plan and k % per_plan == 0 and k > 0:
-                _replan(loop, gcm, goal)
+            if plan_period_ns and rel_ns >= next_plan_ns:
+                next_plan_ns += plan_period_ns
+                _replan(loop, t_ns)
             if math.hypot(*(base.pose[:2] - osc_pose[:2])) >= sup.oscillation_distance:
                 last_reset, osc_pose = t, base.pose.copy()
                 if trigger == "oscillation":
@@ -292,14 +316,15 @@ def _drive(
                     cmd = np.array([0.0, 0.0, w])
                 else:
                     rotate_left = 0.0
-                    _replan(loop, gcm, goal)
+                    loop.replan_due = True
             elif sup.oscillation_timeout > 0.0 and t - last_reset > sup.oscillation_timeout:
                 clearing, trigger = True, "oscillation"
             else:
-                decision = control_tick(loop, t_ns)
+                decision = _planned_tick(loop, rel_ns // period_ns, t_ns)
                 label = str(decision.status)
                 if decision.status is DecisionStatus.GOAL_REACHED:
                     status, reason = "succeeded", "the planner's goal check passed"
+                    pub.command(t_ns, cmd)
                     _record(trace, t, base, cmd, label)
                     break
                 if decision.status is DecisionStatus.OK:
@@ -310,7 +335,7 @@ def _drive(
                 elif t - last_valid > sup.controller_patience:
                     clearing, trigger = True, "controlling"
                 else:
-                    _replan(loop, gcm, goal)
+                    loop.replan_due = True
             if clearing:
                 if recovery_index >= len(behaviours):
                     status = "stuck"
@@ -328,12 +353,13 @@ def _drive(
                 recoveries += 1
                 last_reset = t
                 if action == "reset":
-                    loop.local = LocalCostmap(loop.profile.costmap, loop.profile.footprint)
-                    _replan(loop, gcm, goal)
+                    loop.engine.costmaps = scan_costmaps(loop.profile)
+                    loop.replan_due = True
                 else:
                     rotate_left = 2.0 * math.pi
             last_yaw = base.pose[2]
             base.command(cmd)
+            pub.command(t_ns, cmd)
             _record(trace, t, base, cmd, label)
         # Up to the next scan or control tick in one call.
         steps = min(per_scan - k % per_scan, per_tick - k % per_tick)
@@ -342,7 +368,7 @@ def _drive(
         path_len += float(np.sum(np.hypot(*np.diff(stepped[:, :2], axis=0, prepend=[before]).T)))
         poses.append(stepped)
         k += steps
-    dt = 1.0 / loop.profile.controller_frequency
+    dt = period_ns / 1e9
     acc, jerk, acc_w, jerk_w = smoothness(np.asarray(trace.velocity), dt)
     time_s = trace.time_s[-1] if trace.time_s else 0.0
     outcome = Outcome(
@@ -350,22 +376,22 @@ def _drive(
         len(trace.time_s), reference, barn_score(status == "succeeded", time_s, reference),
     )  # fmt: skip
     timings = {**loop.timings, "total": time.perf_counter() - wall}
-    return SimulationResult(outcome, trace, first_plan, timings)
+    return SimulationResult(outcome, trace, first_plan, timings, loop.rows)
 
 
-def _replan(loop: Loop, gcm: Costmap, goal: F64) -> None:
-    """A new global plan from the true pose (move_base's planner sees the localised pose); a
-    failure keeps the previous plan."""
+def _replan(loop: Loop, t_ns: int) -> None:
+    """A new global plan from the true pose (move_base's planner sees the localised pose),
+    published at ``t_ns``; a failure keeps the previous plan."""
+    loop.replan_due = False
     t0 = time.perf_counter()
     try:
-        plan = _plan(loop.world, gcm, loop.navfn, loop.base.pose, goal)
+        plan = _plan(loop.world, loop.gcm, loop.navfn, loop.base.pose, loop.goal)
     except DwatuneError:
         return
     finally:
         loop.timings["global_planner"] += time.perf_counter() - t0
-    plan[-1] = goal
-    loop.plan = plan
-    loop.plan_id += 1
+    plan[-1] = loop.goal
+    loop.published.global_plan(t_ns, plan)
 
 
 def _record(trace: Trace, t: float, base: Base, cmd: F64, status: str) -> None:

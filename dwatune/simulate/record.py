@@ -1,0 +1,206 @@
+"""What the simulated robot publishes, as a reader of its recording decodes it, and the frames
+the tick engine plans on.
+
+A move_base node sees the robot only through its messages; so does the simulator's planner.
+The robot publishes, at every event (a scan or a control tick), ``/odom`` and
+``odom -> base_link`` on ``/tf``, stamped with the event's time; ``map -> odom`` on ``/tf`` at
+each control tick; each scan on ``/scan``; each global plan on ``/plan`` (map frame); the
+command sent to the base on ``/cmd_vel`` at each tick; and once, at the start, ``/tf_static``
+(``base_link -> laser``), ``/map`` and the goal (``/move_base_simple/goal``).
+
+:class:`Published` keeps each message as :mod:`dwatune.recording` reads it back: scan
+geometry as float32, every yaw through its quaternion, scan origins and plans moved into
+``odom`` by a :class:`~dwatune.recording.tf.TfBuffer` over the transforms published so far
+(lookups fall on published stamps, so only the last two transforms of an edge matter). Its
+:meth:`Published.frame` is a tick's :class:`~dwatune.types.Frame`, made from those, so a replay
+of the run's recording plans on the same frames, bit for bit, and a planner's commands in the
+replay are the simulation's.
+
+With a :class:`~dwatune.recording.writer.RecordingWriter` every message is also written
+(receive time = header stamp), with dwatune's decision topics at each planned tick:
+``/dwatune/cmd_vel`` (TwistStamped in base_link: the planner's command), ``/dwatune/status``
+(std_msgs/String: ``status mode``) and ``/dwatune/local_plan`` (Path in odom: the chosen
+rollout, when the planner has one).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from dwatune.errors import RecordingError
+from dwatune.geometry import compose, yaw_from_quaternion
+from dwatune.recording.tf import Edge, TfBuffer
+from dwatune.recording.writer import Format, RecordingWriter
+from dwatune.simulate.config import LaserSpec
+from dwatune.simulate.world import OccupancyMap
+from dwatune.types import F64, Decision, Frame, Path2D, Scan
+
+ODOM, BASE, MAP = "odom", "base_link", "map"
+SCAN_TOPIC, PLAN_TOPIC, CMD_TOPIC = "/scan", "/plan", "/cmd_vel"
+GOAL_TOPIC = "/move_base_simple/goal"
+DECISION_CMD, DECISION_STATUS = "/dwatune/cmd_vel", "/dwatune/status"
+LOCAL_PLAN = "/dwatune/local_plan"
+SIM_START_NS = 1_700_000_000 * 1_000_000_000
+"""Where a simulation's clock starts (a header stamp of 0 would read as unset)."""
+
+FORMATS: dict[str, Format] = {".bag": "ros1", ".mcap": "mcap"}
+
+
+def open_writer(path: Path) -> RecordingWriter:
+    """A writer for ``path``: a ROS 1 bag for ``.bag``, a plain MCAP (ROS 2) for ``.mcap``.
+
+    Raises:
+        RecordingError: Another suffix, or the file exists or cannot be made.
+    """
+    fmt = FORMATS.get(path.suffix.lower())
+    if fmt is None:
+        msg = f"--record {path}: expected a .bag or .mcap file name"
+        raise RecordingError(msg)
+    return RecordingWriter(path, fmt)
+
+
+def decoded_yaw(yaw: ArrayLike) -> F64:
+    """``yaw`` after the writer's quaternion (``sin``, ``cos`` of the half angle, as it
+    computes them) and the reader's :func:`~dwatune.geometry.yaw_from_quaternion`."""
+    y = np.asarray(yaw, dtype=np.float64).reshape(-1)
+    z = np.array([math.sin(v / 2.0) for v in y.tolist()])
+    w = np.array([math.cos(v / 2.0) for v in y.tolist()])
+    return np.asarray(yaw_from_quaternion(0.0, 0.0, z, w))
+
+
+def decoded_poses(poses: ArrayLike) -> F64:
+    """Poses (N, 3) as a reader gets them back from messages (the yaw through its quaternion)."""
+    p = np.array(poses, dtype=np.float64).reshape(-1, 3)
+    p[:, 2] = decoded_yaw(p[:, 2])
+    return p
+
+
+def _f32(value: float) -> float:
+    return float(np.float32(value))
+
+
+class Published:
+    """The robot's messages so far, decoded, and the frames made from them (module docstring).
+
+    ``writer`` (optional) receives every message as it is published.
+    """
+
+    def __init__(self, laser: LaserSpec, writer: RecordingWriter | None = None) -> None:
+        self.laser = laser
+        self.writer = writer
+        self._mount = decoded_poses(laser.pose)[0]
+        self._dynamic: dict[str, tuple[str, list[tuple[int, F64]]]] = {
+            BASE: (ODOM, []),
+            ODOM: (MAP, []),
+        }
+        self.odom_ns = -1
+        self.odom_pose = np.zeros(3)
+        self.twist = np.zeros(3)
+        self.scan: Scan | None = None
+        self.plan: tuple[int, F64] | None = None  # stamp, poses in map
+
+    def start(self, t_ns: int, world: OccupancyMap, goal: ArrayLike) -> None:
+        """The latched messages: the laser's mount, the map and the goal (written only)."""
+        w = self.writer
+        if w is None:
+            return
+        w.tf("/tf_static", t_ns, [(t_ns, BASE, self.laser.frame_id, self.laser.pose)])
+        w.occupancy_grid(
+            "/map", t_ns, stamp_ns=t_ns, frame_id=MAP, resolution=world.resolution,
+            origin=world.origin, data=world.data,
+        )  # fmt: skip
+        w.pose_stamped(GOAL_TOPIC, t_ns, stamp_ns=t_ns, frame_id=MAP, pose=goal)
+
+    def _transform(self, child: str, t_ns: int, pose: F64) -> None:
+        parent, entries = self._dynamic[child]
+        entries.append((t_ns, decoded_poses(pose)[0]))
+        del entries[:-2]
+        if self.writer is not None:
+            self.writer.tf("/tf", t_ns, [(t_ns, parent, child, pose)])
+
+    def odometry(self, t_ns: int, pose: ArrayLike, twist: ArrayLike) -> None:
+        """``/odom`` (pose in odom, twist in base_link) and ``odom -> base_link`` at ``t_ns``."""
+        p = np.asarray(pose, dtype=np.float64)
+        v = np.asarray(twist, dtype=np.float64)
+        self.odom_ns, self.odom_pose, self.twist = t_ns, decoded_poses(p)[0], v.copy()
+        if self.writer is not None:
+            self.writer.odometry(
+                "/odom", t_ns, stamp_ns=t_ns, frame_id=ODOM, child_frame_id=BASE, pose=p, twist=v
+            )
+        self._transform(BASE, t_ns, p)
+
+    def map_to_odom(self, t_ns: int, pose: ArrayLike) -> None:
+        """``map -> odom`` (the localisation's correction) at ``t_ns``."""
+        self._transform(ODOM, t_ns, np.asarray(pose, dtype=np.float64))
+
+    def _tf(self) -> TfBuffer:
+        edges = [Edge(BASE, self.laser.frame_id, True, np.zeros(1, np.int64), self._mount[None])]
+        for child, (parent, entries) in self._dynamic.items():
+            if entries:
+                times = np.array([t for t, _ in entries], dtype=np.int64)
+                edges.append(Edge(parent, child, False, times, np.stack([p for _, p in entries])))
+        return TfBuffer(edges)
+
+    def scan_ranges(self, t_ns: int, ranges: ArrayLike) -> None:
+        """``/scan`` at ``t_ns`` (after the odometry of that instant): float32 ranges, +inf
+        where nothing was hit."""
+        laser = self.laser
+        beams = np.asarray(ranges, dtype=np.float32)
+        if self.writer is not None:
+            self.writer.laser_scan(
+                SCAN_TOPIC, t_ns, stamp_ns=t_ns, frame_id=laser.frame_id,
+                angle_min=laser.angle_min, angle_increment=laser.angle_increment,
+                range_min=laser.range_min, range_max=laser.range_max, ranges=beams,
+            )  # fmt: skip
+        origin = self._tf().lookup(ODOM, laser.frame_id, t_ns)
+        self.scan = Scan(
+            SCAN_TOPIC, laser.frame_id, t_ns, origin, _f32(laser.angle_min),
+            _f32(laser.angle_increment), _f32(laser.range_min), _f32(laser.range_max), beams,
+        )  # fmt: skip
+
+    def global_plan(self, t_ns: int, poses: ArrayLike) -> None:
+        """``/plan`` (poses in map) at ``t_ns``."""
+        p = np.asarray(poses, dtype=np.float64)
+        if self.writer is not None:
+            self.writer.path(PLAN_TOPIC, t_ns, stamp_ns=t_ns, frame_id=MAP, poses=p)
+        self.plan = (t_ns, decoded_poses(p))
+
+    def command(self, t_ns: int, twist: ArrayLike) -> None:
+        """``/cmd_vel``: what the base was sent at ``t_ns`` (written only)."""
+        if self.writer is not None:
+            self.writer.twist(CMD_TOPIC, t_ns, np.asarray(twist, dtype=np.float64))
+
+    def decision(self, t_ns: int, decision: Decision) -> None:
+        """dwatune's decision topics of a planned tick (written only)."""
+        w = self.writer
+        if w is None:
+            return
+        cmd = np.nan_to_num(decision.command)
+        w.twist_stamped(DECISION_CMD, t_ns, stamp_ns=t_ns, frame_id=BASE, twist=cmd)
+        text = f"{decision.status.value} {decision.mode}"
+        w.message(DECISION_STATUS, t_ns, "std_msgs/msg/String", data=text)
+        rollout = None if decision.samples is None else decision.samples.chosen_rollout
+        if rollout is not None and len(rollout) and np.isfinite(rollout).all():
+            w.path(LOCAL_PLAN, t_ns, stamp_ns=t_ns, frame_id=ODOM, poses=rollout)
+
+    def frame(self, index: int, t_ns: int) -> Frame:
+        """The engine's frame of the tick at ``t_ns``: the latest odometry, scan and plan, the
+        plan moved into odom at ``t_ns``, as a replay of the recording makes it.
+
+        Raises:
+            RecordingError: Nothing was published yet (a bug of the caller).
+        """
+        if self.odom_ns < 0 or self.plan is None:
+            msg = "a frame needs odometry and a plan published first"
+            raise RecordingError(msg)
+        stamp, poses = self.plan
+        plan = Path2D(compose(self._tf().lookup(ODOM, MAP, t_ns), poses), MAP, stamp)
+        scans = () if self.scan is None else (self.scan,)
+        return Frame(
+            index, t_ns, self.odom_pose.copy(), self.twist.copy(), scans, plan, None, None,
+            self.odom_ns,
+        )  # fmt: skip
