@@ -1,8 +1,10 @@
 """The scripted door run: a carrot follower drives the robot through the door, in fixed steps.
 
-The driver commands body twists at 10 Hz with velocity and acceleration limits; the base follows
-the command with its own acceleration limits and integrates odometry at 200 Hz. The map -> odom
-correction drifts slowly, so map and odom differ and the transform moves.
+The driver commands body twists at 10 Hz with velocity and acceleration limits; the simulator's
+base (:class:`dwatune.simulate.robot.Base`: holonomic, no realism knobs) follows the command
+with its own acceleration limits and integrates at 200 Hz, in the odom frame: its pose is the
+odometry, and the true pose in the map is the map -> odom correction times it. The correction
+drifts slowly, so map and odom differ and the transform moves.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from dwatune.samples.world import (
     occupancy,
     ray_cast,
 )
-from dwatune.simulate.robot import integrate, ramp
+from dwatune.simulate.robot import Base, BaseSpec, ramp
 
 START_NS = 1_700_000_000 * 1_000_000_000
 STEP_NS = 5_000_000  # integration step: 200 Hz
@@ -184,14 +186,16 @@ def simulate_door_run(rng: np.random.Generator) -> DoorRun:
     )
     emit("/move_base_simple/goal", 0, W.pose_stamped, stamp_ns=START_NS, frame_id="map", pose=GOAL)
 
-    odom = compose(inverse(map_to_odom(0.0)), START)
-    vel, cmd = np.zeros(3), np.zeros(3)
+    spec = BaseSpec("holonomic", (ACC_BASE, ACC_BASE, ACC_ROT_BASE), dt)
+    base = Base(spec, compose(inverse(map_to_odom(0.0)), START), rng)
+    cmd = np.zeros(3)
     s, reached_ns, k = 0.0, -1, 0
     times, poses = [], []
     while True:
         t_ns = k * STEP_NS
         stamp = START_NS + t_ns
         m2o = map_to_odom(t_ns / 1e9)
+        odom, vel = base.pose.copy(), base.velocity.copy()
         pose = compose(m2o, odom)
         times.append(t_ns)
         poses.append(pose)
@@ -240,13 +244,13 @@ def simulate_door_run(rng: np.random.Generator) -> DoorRun:
             if done and reached_ns < 0:
                 reached_ns = t_ns
             cmd = ramp(cmd, wish, ACC_CMD * 0.1, ACC_ROT_CMD * 0.1)
+            base.command(cmd)
             emit("/cmd_vel", t_ns, W.twist, twist=cmd)
         if reached_ns >= 0 and t_ns >= reached_ns + HOLD_S * 1e9:
             break
         if t_ns > MAX_S * 1e9:
             raise RuntimeError(f"the scripted driver did not reach the goal in {MAX_S} s")
-        vel = ramp(vel, cmd, ACC_BASE * dt, ACC_ROT_BASE * dt)
-        odom = integrate(odom, vel, dt)
+        base.step()
         k += 1
     msgs.sort(key=lambda m: (m[0], m[1]))
     return DoorRun(
