@@ -22,21 +22,35 @@ def ridgeback(planner: str) -> list[Path]:
     return [ROOT / "profiles" / f"ridgeback_{planner}.yaml", ROOT / "profiles/sim/ridgeback.yaml"]
 
 
-@pytest.mark.parametrize(("planner", "suffix"), [("dwa", ".bag"), ("trajectory", ".mcap")])
+NOISY = """controller_frequency: 15.0
+dwatune:
+  realism: {odometry_noise: 0.05, scan_noise: 0.01, command_delay: 0.02, seed: 3}
+"""
+
+
+@pytest.mark.parametrize(
+    ("planner", "suffix", "noisy"), [("dwa", ".bag", True), ("trajectory", ".mcap", False)]
+)
 def test_the_replay_of_a_recorded_run_commands_what_the_simulation_did(
-    tmp_path: Path, planner: str, suffix: str
+    tmp_path: Path, planner: str, suffix: str, noisy: bool
 ) -> None:
     out = tmp_path / f"run{suffix}"
     files = ridgeback(planner)
+    if noisy:  # realism knobs on, and a control period the 5 ms step does not divide
+        (tmp_path / "noisy.yaml").write_text(NOISY)
+        files.append(tmp_path / "noisy.yaml")
     result = run_simulation(room(), [0.0, 2.0, 0.0], [1.5, 2.3], planner, files, record=out)
     assert result.outcome.status == "succeeded", result.outcome
     sim = pd.DataFrame(result.rows)
+    assert len(sim) == result.outcome.ticks
     replay = run_replay([out], planner, files)
     assert replay.stopped is None
     ticks = replay.ticks
-    # Every tick the planner drove, on the same stamps (the last scan is at or after the last).
+    # Every tick the planner drove, on the same stamps, up to the last scan (10 Hz): with
+    # ticks at 15 Hz the last one may come after it.
+    assert len(sim) - (1 if noisy else 0) <= len(ticks) <= len(sim)
+    sim = sim.iloc[: len(ticks)]
     assert ticks["stamp_ns"].tolist() == sim["stamp_ns"].tolist()
-    assert len(ticks) == result.outcome.ticks
     for columns in (COMMAND, ["x", "y", "yaw", "vx", "vy", "omega"], ["status"]):
         np.testing.assert_array_equal(ticks[columns].to_numpy(), sim[columns].to_numpy())
     # The robot moved: the commands compared are not all zero.
