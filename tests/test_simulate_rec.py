@@ -75,6 +75,17 @@ def test_a_map_of_the_scans_matches_the_recorded_map() -> None:
         assert cell is not None
         assert built.data[cell[1], cell[0]] == 0
     assert built.data[0, 0] == -1
+    # At a coarser resolution: the same walls, in cells of 0.1 m.
+    coarse = scan_map(rec, "map", 0.1)
+    assert coarse.resolution == 0.1
+    assert abs(coarse.width - built.width / 2) <= 1
+    rows, cols = np.nonzero(coarse.data == 100)
+    x = coarse.origin[0] + (cols + 0.5) * 0.1 - rec.map.origin[0]
+    y = coarse.origin[1] + (rows + 0.5) * 0.1 - rec.map.origin[1]
+    i, j = np.floor(x / 0.05).astype(int), np.floor(y / 0.05).astype(int)
+    inside = (i >= 0) & (i < truth.shape[1]) & (j >= 0) & (j < truth.shape[0])
+    near2 = ndimage.binary_dilation(truth, iterations=2)
+    assert near2[j[inside], i[inside]].mean() > 0.95
 
 
 @pytest.mark.parametrize("world", ["map", "scans"])
@@ -121,6 +132,7 @@ def walled(folder: Path) -> Path:
         ("no path", r"no path .* to the goal \(4, 1.5\)"),
         ("bad map", "not a map_server map.yaml"),
         ("both", "give a recording \\(REC\\) or --map, not both"),
+        ("resolution", "--resolution 0.0: expected a positive number"),
     ],
 )
 def test_errors_are_one_line_before_simulating(tmp_path: Path, case: str, match: str) -> None:
@@ -139,6 +151,8 @@ def test_errors_are_one_line_before_simulating(tmp_path: Path, case: str, match:
     elif case == "bad map":
         (tmp_path / "bad.yaml").write_text("image: [unclosed\n")
         args = ["--map", tmp_path / "bad.yaml", "--start", "1,1,0", "--goal", "2,1"]
+    elif case == "resolution":
+        args = [DOOR, "--world", "scans", "--resolution", "0"]
     else:
         args = [DOOR, "--map", walled(tmp_path)]
     result = run("simulate", *args, *common)
