@@ -32,10 +32,10 @@ def _pose_text(pose: Sequence[float]) -> str:
 def command(
     ctx: typer.Context,
     recording: Annotated[
-        Path | None,
+        list[Path] | None,
         typer.Argument(
-            help="A recording to simulate in: its /map or a map of its scans, its first pose "
-            "and its goal (or last pose).",
+            help="A recording to simulate in (.bag parts, ROS 2 folder or .mcap): its /map or a "
+            "map of its scans, its first pose and its goal (or last pose).",
             show_default=False,
         ),
     ] = None,
@@ -44,7 +44,9 @@ def command(
     ] = None,
     start: Annotated[
         str | None,
-        typer.Option(help="Start pose x,y,yaw in the map frame (m, rad); with REC: its first."),
+        typer.Option(
+            help="Start pose x,y,yaw in the map frame (m, rad); with REC, its first pose."
+        ),
     ] = None,
     goal: Annotated[
         str | None,
@@ -81,7 +83,7 @@ def command(
         from dwatune.simulate.run import run_simulation
         from dwatune.simulate.world import load_map
 
-        if (recording is None) == (map_file is None):
+        if (not recording) == (map_file is None):
             msg = (
                 "give a recording (REC) or --map, not both"
                 if recording
@@ -99,15 +101,15 @@ def command(
             raise UsageError(msg)
         laser = None
         about: list[tuple[str, str]] = []
-        if recording is not None:
+        if recording:
             from dwatune.simulate.mapping import recorded_task
 
-            task = recorded_task([recording], world, resolution)  # type: ignore[arg-type]
+            task = recorded_task(recording, world, resolution)  # type: ignore[arg-type]
             grid, laser = task.world, task.laser
             s = _numbers(start, "--start", (3,)) if start else list(task.start)
             g = _numbers(goal, "--goal", (2, 3)) if goal else list(task.goal)
             about = [
-                ("world", f"{task.world_from} of {recording.name} ({grid.width} x {grid.height}"
+                ("world", f"{task.world_from} of {recording[0].name} ({grid.width} x {grid.height}"
                  f" cells of {grid.resolution:g} m, frame {task.frame})"),
                 ("start", f"{_pose_text(s)}" + ("" if start else " (its first pose)")),
                 ("goal", f"{_pose_text(g)}" + ("" if goal else f" ({task.goal_from})")),
