@@ -192,11 +192,11 @@ class Published:
         plan moved into odom at ``t_ns``, as a replay of the recording makes it.
 
         Raises:
-            RecordingError: Nothing was published yet (a bug of the caller).
+            RuntimeError: Nothing was published yet (a bug of the caller).
         """
         if self.odom_ns < 0 or self.plan is None:
             msg = "a frame needs odometry and a plan published first"
-            raise RecordingError(msg)
+            raise RuntimeError(msg)
         stamp, poses = self.plan
         plan = Path2D(compose(self._tf().lookup(ODOM, MAP, t_ns), poses), MAP, stamp)
         scans = () if self.scan is None else (self.scan,)
