@@ -18,9 +18,11 @@ from dwatune.cli import (
     make_sample,
     planners,
     plot_replay,
+    plot_run,
     plot_window,
     profile,
     replay,
+    scenarios,
     simulate,
     sweep,
     tick,
@@ -46,6 +48,8 @@ app.add_typer(profile.app, name="profile")
 app.command("tick", cls=Command)(tick.command)
 app.command("plot-window", cls=Command)(plot_window.command)
 app.command("simulate", cls=Command)(simulate.command)
+app.command("scenarios", cls=Command)(scenarios.command)
+app.command("plot-run", cls=Command)(plot_run.command)
 app.add_typer(bench.app, name="bench")
 app.command("sweep", cls=Command)(sweep.command)
 app.command("sweep-report", cls=Command)(sweep.report_command)

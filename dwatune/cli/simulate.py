@@ -44,6 +44,9 @@ def command(
         bool, typer.Option("--no-recovery", help="Turn move_base's recoveries off.")
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the outcome as JSON.")] = False,
+    out: Annotated[
+        Path | None, typer.Option(help="Write the run (trace.parquet, world, outcome) here.")
+    ] = None,
 ) -> None:
     """Drive the planner from --start to --goal on a simulated robot; print the outcome."""
     with user_errors(ctx):
@@ -59,6 +62,10 @@ def command(
         result = run_simulation(
             world, s, g, planner, profile, set_ or [], timeout, recovery=not no_recovery
         )
+        if out is not None:
+            from dwatune.simulate.runfolder import save_simulation
+
+            save_simulation(out, result, world, planner, profile, set_ or [], s, g)
     o = result.outcome
     if as_json:
         stdout.print(json.dumps(o.as_dict(), indent=2), soft_wrap=True, markup=False)

@@ -318,6 +318,9 @@ class RevisitedParams:
     heading_scoring_timestep: float = param(0.1, unit="s", range=(0.0, 1.0))
     simple_attractor: bool = param(False)
     admissible_set: str = param("ellipse", note="ellipse (the chapter) or rectangle")
+    goal_distance: str = param(
+        "along_plan", note="along_plan (the chapter, figure 5.12) or local_goal (TrajectoryPlanner's)"
+    )
     prune_plan: bool = param(True)
     xy_goal_tolerance: float = param(0.10, unit="m")
     yaw_goal_tolerance: float = param(0.05, unit="rad")

@@ -265,6 +265,7 @@ def _drive(
                 poses.clear()
                 if clear == 0.0:
                     status, reason = "collided", "the footprint overlaps an occupied map cell"
+                    _record(trace, t, base, np.zeros(3), "collided")  # where it hit, for plots
                     break
             if (
                 goal_radius_m is not None

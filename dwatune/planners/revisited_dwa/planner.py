@@ -40,13 +40,14 @@ from dwatune.planners.revisited_dwa.window import (
     tick_limits,
 )
 from dwatune.planners.shared.footprint_cost import footprint_cells
-from dwatune.planners.shared.grids import densify_plan, path_distance_grid
+from dwatune.planners.shared.grids import densify_plan, goal_distance_grid, path_distance_grid
 from dwatune.planners.trajectory.candidates import Window, quat_yaw
 from dwatune.planners.trajectory.planner import TrajectoryPlanner, _f32, _Search
 from dwatune.planners.trajectory.scene import RolloutConfig, rollout_config
 from dwatune.types import F64, Costmap, Decision, PlannerInput, SampleSet
 
 GROUP_NAMES = ("window", "escape")
+GOAL_DISTANCES = ("along_plan", "local_goal")
 _TERMS = ("path_dist", "goal_dist", "occ_cost", "heading_diff")
 
 
@@ -75,6 +76,9 @@ def _validate(p: RevisitedParams) -> None:
     if p.admissible_set not in ADMISSIBLE_SETS:
         allowed = " or ".join(ADMISSIBLE_SETS)
         msg = f"{ns}/admissible_set must be {allowed}, got {p.admissible_set!r}"
+        raise PlannerError(msg)
+    if p.goal_distance not in GOAL_DISTANCES:
+        msg = f"{ns}/goal_distance must be along_plan or local_goal, got {p.goal_distance!r}"
         raise PlannerError(msg)
 
 
@@ -179,7 +183,10 @@ class RevisitedDWAPlanner(TrajectoryPlanner):
         within[cells[:, 1], cells[:, 0]] = True
         dense = densify_plan(plan, costmap.resolution)
         path_grid, _ = path_distance_grid(costmap, dense, within)
-        goal_grid, _ = along_plan_goal_grid(costmap, dense)
+        if p.goal_distance == "along_plan":
+            goal_grid, _ = along_plan_goal_grid(costmap, dense)
+        else:
+            goal_grid, _ = goal_distance_grid(costmap, dense, None)
         t1 = time.perf_counter()
 
         vel = np.array([vx, vy, w])
