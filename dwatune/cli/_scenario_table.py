@@ -24,7 +24,8 @@ from dwatune.simulate.scenarios import (
 
 COLUMNS = (
     "scenario", "world", "run", "status", "time_s", "path_length_m", "min_clearance_m",
-    "recoveries", "min_cmd_vx", "max_speed", "max_ellipse", "backed_into_wall", "reason",
+    "recoveries", "min_cmd_vx", "max_speed", "max_ellipse", "backed_into_wall", "passed",
+    "reason",
 )  # fmt: skip
 
 

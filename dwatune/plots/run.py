@@ -6,6 +6,7 @@ Everything comes from a run folder (:mod:`dwatune.simulate.runfolder`); nothing 
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -106,10 +107,14 @@ def plot_runs(
 ) -> Figure:
     """One panel per run, side by side, each cut to the region every run used."""
     n = len(runs)
-    # A Figure outside pyplot: nothing global holds it.
-    fig = Figure(figsize=(4.2 * n + 0.6, 4.6), layout="constrained")
-    axes = fig.subplots(1, n, squeeze=False)[0]
     box = _limits(runs)
+    # Panels as tall as the region's shape asks, within reason; room below for the legend.
+    aspect = (box[3] - box[2]) / max(box[1] - box[0], 1e-9)
+    width = 4.2 if n > 1 else 6.0
+    height = min(max(width * aspect, 1.6), 6.0) + 1.4 + (0.5 if suptitle else 0.0)
+    # A Figure outside pyplot: nothing global holds it.
+    fig = Figure(figsize=(width * n + 0.6, height), layout="constrained")
+    axes = fig.subplots(1, n, squeeze=False)[0]
     for ax, run, title in zip(axes, runs, titles, strict=True):
         draw_run(ax, run, every_s, title)
         ax.set_xlim(box[0], box[1])
@@ -121,7 +126,7 @@ def plot_runs(
     fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncols=8,
                fontsize=8, frameon=False)  # fmt: skip
     if suptitle:
-        fig.suptitle(suptitle, fontsize=10)
+        fig.suptitle(textwrap.fill(suptitle, 40 * n + 30), fontsize=10)
     return fig
 
 

@@ -99,13 +99,14 @@ def door(folder: Path) -> None:
         "measure": "narrowest_door",
         "start": [0.0, 0.0, 0.0],
         "goal": [3.5, 0.0],
-        "timeout": 12.0,
+        "timeout": 15.0,
+        "pass_x": 1.6 + 0.5,  # the wall's far side plus the robot's half-length and a bit
         "worlds": worlds,
         "runs": [
             {"label": p, "planner": p, "profiles": _profiles(p)}
             for p in ("trajectory", "revisited-dwa", "eband")
         ],
-        "picture": "1.05 m",
+        "picture": "0.95 m",
     }
     _write_scenario(folder, doc, HEADER)
 
@@ -170,7 +171,7 @@ def local_minimum(folder: Path) -> None:
         "measure": "goal",
         "start": [0.0, 0.0, 0.0],
         "goal": [8.0, 0.0],
-        "timeout": 25.0,
+        "timeout": 35.0,
         "worlds": [{"label": "cup", "map": "map.yaml"}],
         "runs": [
             {"label": "revisited-dwa, along plan", "planner": "revisited-dwa",

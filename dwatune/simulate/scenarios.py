@@ -14,11 +14,13 @@ worlds:                     # one or more maps; door_width (m) for narrowest_doo
   - {label: "0.85 m", map: door_0.85.yaml, door_width: 0.85}
 runs:                       # planners and profiles (paths relative to the folder)
   - {label: trajectory, planner: trajectory, profiles: [a.yaml, b.yaml], set: [KEY=VALUE]}
-picture: "1.05 m"           # the world the picture shows (default the first)
+picture: "0.95 m"           # the world the picture shows (default the first)
+pass_x: 2.1                 # narrowest_door: passed once x >= pass_x without a collision
 ```
 
 :func:`run_scenario` simulates every run in every world (or the chosen ones) and
-:func:`findings` sums the measure up per run: the narrowest door passed (``narrowest_door``),
+:func:`findings` sums the measure up per run: the narrowest door passed (``narrowest_door``:
+the true pose got to ``pass_x`` without a collision, or the run succeeded),
 whether the run backed into a wall (``escape``: it collided while commanding vx < 0),
 its outcome (``goal``), the largest speed and the largest ellipse ratio
 ``(vx / MAX_Vx)^2 + (vy / MAX_Vy)^2`` of the commands (``speed``, MIN_Vx below zero).
@@ -81,6 +83,7 @@ class Scenario:
     runs: tuple[Run, ...]
     picture: str
     recovery: bool = True
+    pass_x: float | None = None
 
 
 @dataclass(slots=True)
@@ -204,9 +207,13 @@ def load_scenario(path: Path | str) -> Scenario:
     picture = str(doc.get("picture", labels[0]))
     if picture not in labels:
         raise _fail(path, "picture", f"names no world (worlds: {', '.join(labels)})")
+    pass_x = doc.get("pass_x")
+    if pass_x is not None and (isinstance(pass_x, bool) or not isinstance(pass_x, int | float)):
+        raise _fail(path, "pass_x", f"expected a number (m), found {pass_x!r}")
     return Scenario(
         path, name, finding, str(measure), (start[0], start[1], start[2]), tuple(goal),
         float(timeout), worlds, runs, picture, recovery,
+        None if pass_x is None else float(pass_x),
     )  # fmt: skip
 
 
@@ -296,6 +303,9 @@ def run_one(scenario: Scenario, world: World, run: Run) -> RunOutcome:
         min_cmd_vx=float(cmd[:, 0].min()) if cmd.size else 0.0,
         backed_into_wall=bool(o.status == "collided" and last_vx < 0.0),
     )  # fmt: skip
+    poses = np.asarray(result.trace.pose, dtype=np.float64).reshape(-1, 3)
+    reached = scenario.pass_x is not None and bool(poses[:, 0].max() >= scenario.pass_x)
+    row["passed"] = o.status == "succeeded" or (o.status != "collided" and reached)
     row.update(_speed_figures(cmd, _limits(run)))
     out.result = result
     return out
@@ -331,7 +341,7 @@ def findings(scenario: Scenario, outcomes: Sequence[RunOutcome]) -> list[dict[st
         text: str
         value: Any
         if scenario.measure == "narrowest_door":
-            passed = [r["door_width"] for r in rows if r.get("status") == "succeeded"]
+            passed = [r["door_width"] for r in rows if r.get("passed")]
             tried = sorted(r["door_width"] for r in rows)
             value = min(passed) if passed else None
             text = (

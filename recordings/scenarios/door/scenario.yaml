@@ -10,7 +10,8 @@ start:
 goal:
 - 3.5
 - 0.0
-timeout: 12.0
+timeout: 15.0
+pass_x: 2.1
 worlds:
 - label: 0.85 m
   map: door_0.85.yaml
@@ -46,4 +47,4 @@ runs:
   profiles:
   - ../../../profiles/ridgeback_eband.yaml
   - ../../../profiles/sim/ridgeback.yaml
-picture: 1.05 m
+picture: 0.95 m

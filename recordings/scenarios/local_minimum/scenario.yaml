@@ -10,7 +10,7 @@ start:
 goal:
 - 8.0
 - 0.0
-timeout: 25.0
+timeout: 35.0
 worlds:
 - label: cup
   map: map.yaml

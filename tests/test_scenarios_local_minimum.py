@@ -1,0 +1,43 @@
+"""The local-minimum scenario (figure 5.12): a cup open toward the robot, the plan round it,
+the local goal on the costmap's edge behind it.
+
+revisited-dwa with the goal distance along the plan reaches the goal. With the original goal
+distance (TrajectoryPlanner's, seeded at the local goal alone) it does not fall into the cup
+either: MapGrid's goal distance is a breadth-first distance from one seed through the
+costmap, which has no minimum but the seed, and the cup is in the costmap, so the gradient
+leads round it too. What changes is how it drives: nothing in that cost prefers moving along
+x, and it crosses most of the way sideways at MAX_Vy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from dwatune.simulate.scenarios import load_scenario, run_scenario
+
+CUP = Path(__file__).resolve().parents[1] / "recordings" / "scenarios" / "local_minimum"
+
+
+def test_along_plan_goal_distance_reaches_the_goal() -> None:
+    sc = load_scenario(CUP)
+    (along,) = run_scenario(sc, runs=["revisited-dwa, along plan"])
+    assert along.row["status"] == "succeeded", along.row
+    assert along.row["min_clearance_m"] > 0.1
+    poses = np.asarray(along.result.trace.pose)
+    assert poses[:, 1].max() > 1.2  # round the cup's top arm (y 1.1 to 1.2)
+
+
+def test_the_original_goal_distance_goes_round_the_cup_sideways() -> None:
+    # The first 12 s: past the cup, no longer near it.
+    sc = dataclasses.replace(load_scenario(CUP), timeout=12.0)
+    (local,) = run_scenario(sc, runs=["revisited-dwa, local goal"])
+    assert local.row["status"] == "timed_out"
+    assert local.row["min_clearance_m"] > 0.1
+    poses = np.asarray(local.result.trace.pose)
+    assert poses[-1, 0] > 3.0 and poses[:, 1].max() > 1.2
+    cmd = np.asarray(local.result.trace.command)
+    past = np.asarray(local.result.trace.time_s) > 8.0
+    assert np.mean(np.abs(cmd[past, 1])) > 0.4 > np.mean(np.abs(cmd[past, 0]))
