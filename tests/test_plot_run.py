@@ -55,7 +55,8 @@ def test_simulate_out_writes_the_trace_world_and_outcome(crash: Path) -> None:
     assert doc["planner"] == STRAIGHT
     run = read_run(crash)
     assert run.world.data.shape == (60, 80)
-    assert run.plan.shape[1] == 3 and run.footprint.shape[1] == 2
+    assert run.plan.shape[1] == 3
+    assert run.footprint.shape[1] == 2
     np.testing.assert_allclose(run.goal[:2], [2.5, 0.0])
 
 
@@ -77,12 +78,15 @@ def test_plot_run_draws_a_png(crash: Path, tmp_path: Path) -> None:
 
 def test_plot_run_errors_are_one_line(crash: Path, tmp_path: Path) -> None:
     result = cli("plot-run", tmp_path / "nowhere")
-    assert result.exit_code == 2 and "no such simulation folder" in result.stderr
+    assert result.exit_code == 2
+    assert "no such simulation folder" in result.stderr
     partial = tmp_path / "partial"
     partial.mkdir()
     (partial / "trace.parquet").write_bytes((crash / "trace.parquet").read_bytes())
     result = cli("plot-run", partial)
-    assert result.exit_code == 2 and "no world.npz" in result.stderr
+    assert result.exit_code == 2
+    assert "no world.npz" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     result = cli("plot-run", crash, "--every", "0")
-    assert result.exit_code == 2 and "--every must be positive" in result.stderr
+    assert result.exit_code == 2
+    assert "--every must be positive" in result.stderr

@@ -49,7 +49,8 @@ def test_the_shipped_scenarios_are_what_generate_writes(tmp_path: Path) -> None:
 def test_the_door_maps_have_doors_of_their_width() -> None:
     sc = load_scenario(SHIPPED / "door")
     assert [w.door_width for w in sc.worlds] == list(DOOR_WIDTHS)
-    assert DOOR_WIDTHS[0] >= 0.793 + 0.05 and DOOR_WIDTHS[-1] >= 1.245 + 0.1
+    assert DOOR_WIDTHS[0] >= 0.793 + 0.05
+    assert DOOR_WIDTHS[-1] >= 1.245 + 0.1
     for w in sc.worlds:
         grid = load_map(w.map)
         column = grid.data[:, int((1.55 - grid.origin[0]) / grid.resolution)]
@@ -105,27 +106,32 @@ def test_a_bad_field_is_named(tmp_path: Path, changes: dict[str, object], named:
     result = cli("scenarios", folder, "--out", tmp_path / "out")
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and named in lines[0], result.stderr
+    assert len(lines) == 1, result.stderr
+    assert named in lines[0], result.stderr
     assert "Traceback" not in result.output
 
 
 def test_missing_and_unparsable_files_are_one_line(tmp_path: Path) -> None:
     result = cli("scenarios", tmp_path / "none")
-    assert result.exit_code == 2 and "no such scenario folder" in result.stderr
+    assert result.exit_code == 2
+    assert "no such scenario folder" in result.stderr
     (tmp_path / "empty").mkdir()
     result = cli("scenarios", tmp_path / "empty")
-    assert result.exit_code == 2 and "no scenario.yaml" in result.stderr
+    assert result.exit_code == 2
+    assert "no scenario.yaml" in result.stderr
     bad = tmp_path / "bad" / "scenario.yaml"
     bad.parent.mkdir()
     bad.write_text("name: [unclosed\n")
     result = cli("scenarios", bad.parent)
-    assert result.exit_code == 2 and "not a scenario file" in result.stderr
+    assert result.exit_code == 2
+    assert "not a scenario file" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     # A map that names a missing image: the map's error, one line.
     folder = _scenario(tmp_path)
     (folder / "map.png").unlink()
     result = cli("scenarios", folder, "--out", tmp_path / "out")
-    assert result.exit_code == 2 and "no such map image" in result.stderr
+    assert result.exit_code == 2
+    assert "no such map image" in result.stderr
 
 
 @pytest.mark.parametrize("columns", [None, "40"])
@@ -140,8 +146,13 @@ def test_the_command_prints_a_whole_table_and_writes_the_files(
     assert result.exit_code == 0, result.output
     text = result.stdout
     assert "…" not in text
-    row = next(line for line in text.splitlines() if "revisited-dwa, ellipse" in line and "timed_out" in line)
-    assert "diagonal" in row and "room" in row
+    row = next(
+        line
+        for line in text.splitlines()
+        if "revisited-dwa, ellipse" in line and "timed_out" in line
+    )
+    assert "diagonal" in row
+    assert "room" in row
     assert any("max speed" in line and "(vx/MAX_Vx)^2" in line for line in text.splitlines())
     frame = pd.read_csv(out / "results.csv")
     assert list(frame["run"]) == ["revisited-dwa, ellipse"]
@@ -152,7 +163,8 @@ def test_the_command_prints_a_whole_table_and_writes_the_files(
     picture = out / "scenario_diagonal.png"
     assert doc["pictures"] == [str(picture)]
     with Image.open(picture) as img:
-        assert img.format == "PNG" and img.size[0] > 300
+        assert img.format == "PNG"
+        assert img.size[0] > 300
         colours = np.unique(np.asarray(img.convert("RGB")).reshape(-1, 3), axis=0)
         assert colours.shape[0] > 5
     # Each run is a simulation folder that plot-run draws.

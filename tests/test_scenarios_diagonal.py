@@ -23,7 +23,8 @@ def test_rectangle_exceeds_max_vx_the_ellipse_never_leaves_its_bound() -> None:
     assert rect.row["status"] == ell.row["status"] == "timed_out"
     for o in (rect, ell):  # on the way, 24 degrees off the heading
         end = o.result.trace.pose[-1]
-        assert end[0] > 2.5 and end[1] > 1.0
+        assert end[0] > 2.5
+        assert end[1] > 1.0
     # The rectangle's corner: MAX_Vx along x and MAX_Vy across, sqrt(1.1^2 + 0.5^2) = 1.208.
     assert rect.row["max_speed"] > MAX_VX + 0.05
     assert rect.row["max_speed"] <= math.hypot(MAX_VX, MAX_VY) + 1e-9

@@ -37,7 +37,8 @@ def test_the_original_goal_distance_goes_round_the_cup_sideways() -> None:
     assert local.row["status"] == "timed_out"
     assert local.row["min_clearance_m"] > 0.1
     poses = np.asarray(local.result.trace.pose)
-    assert poses[-1, 0] > 3.0 and poses[:, 1].max() > 1.2
+    assert poses[-1, 0] > 3.0
+    assert poses[:, 1].max() > 1.2
     cmd = np.asarray(local.result.trace.command)
     past = np.asarray(local.result.trace.time_s) > 8.0
     assert np.mean(np.abs(cmd[past, 1])) > 0.4 > np.mean(np.abs(cmd[past, 0]))

@@ -26,7 +26,8 @@ def test_who_backs_into_the_wall() -> None:
     for run in ("trajectory, front laser", "revisited-dwa, front laser"):
         row = outcomes[run]
         assert row["status"] == "collided", row
-        assert row["backed_into_wall"] and row["min_cmd_vx"] < 0.0
+        assert row["backed_into_wall"]
+        assert row["min_cmd_vx"] < 0.0
         assert row["time_s"] < 1.5
     # The blind escape: TrajectoryPlanner's escape_vel straight back.
     assert outcomes["trajectory, front laser"]["min_cmd_vx"] == -0.1

@@ -319,7 +319,8 @@ class RevisitedParams:
     simple_attractor: bool = param(False)
     admissible_set: str = param("ellipse", note="ellipse (the chapter) or rectangle")
     goal_distance: str = param(
-        "along_plan", note="along_plan (the chapter, figure 5.12) or local_goal (TrajectoryPlanner's)"
+        "along_plan",
+        note="along_plan (the chapter, figure 5.12) or local_goal (TrajectoryPlanner's)",
     )
     prune_plan: bool = param(True)
     xy_goal_tolerance: float = param(0.10, unit="m")

@@ -76,11 +76,23 @@ def draw_run(ax: Axes, run: RunData, every_s: float = 1.0, title: str | None = N
             ax.scatter(xy[rec, 0], xy[rec, 1], s=10, color="tab:orange", label="recovery")
         end = xy[-1]
         if status == "collided":
-            ax.scatter(*end, s=90, marker="X", color="tab:red", zorder=5, label="collision")
+            ax.scatter(
+                end[0], end[1], s=90, marker="X", color="tab:red", zorder=5, label="collision"
+            )
         elif status in ("stuck", "timed_out"):
-            ax.scatter(*end, s=80, marker="s", color=colour, zorder=5, label=status.replace("_", " "))
-    ax.scatter(*run.start[:2], s=40, marker="o", color="k", zorder=4, label="start")
-    ax.scatter(*run.goal[:2], s=90, marker="*", color="gold", ec="k", zorder=4, label="goal")
+            ax.scatter(
+                end[0],
+                end[1],
+                s=80,
+                marker="s",
+                color=colour,
+                zorder=5,
+                label=status.replace("_", " "),
+            )
+    ax.scatter(run.start[0], run.start[1], s=40, marker="o", color="k", zorder=4, label="start")
+    ax.scatter(
+        run.goal[0], run.goal[1], s=90, marker="*", color="gold", ec="k", zorder=4, label="goal"
+    )
     o = run.outcome.get("outcome", {})
     head = title or str(run.outcome.get("planner", "run"))
     ax.set_title(f"{head}: {status} at {float(o.get('time_s', 0.0)):.1f} s", fontsize=9)

@@ -104,7 +104,9 @@ def read_run(folder: Path) -> RunData:
         raise UsageError(msg)
     for name in (TRACE, WORLD, OUTCOME):
         if not (folder / name).is_file():
-            msg = f"{folder}: not a simulation folder (no {name}; `dwatune simulate --out` writes it)"
+            msg = (
+                f"{folder}: not a simulation folder (no {name}; `dwatune simulate --out` writes it)"
+            )
             raise UsageError(msg)
     try:
         trace = pd.read_parquet(folder / TRACE)

@@ -47,7 +47,9 @@ def grid(bounds: Box, res: float, boxes: list[Box]) -> np.ndarray:
     return data
 
 
-def write_map(folder: Path, stem: str, data: np.ndarray, res: float, origin: tuple[float, float]) -> None:
+def write_map(
+    folder: Path, stem: str, data: np.ndarray, res: float, origin: tuple[float, float]
+) -> None:
     """Write ``stem.png`` (8-bit grey) and ``stem.yaml``; map_server's trinary reading gives
     ``data`` back."""
     from PIL import Image

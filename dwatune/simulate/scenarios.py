@@ -260,7 +260,9 @@ def _speed_figures(command: np.ndarray, lim: dict[str, float]) -> dict[str, floa
     ratio = (command[:, 0] / axis_x) ** 2 + (command[:, 1] / lim["max_vy"]) ** 2
     return {
         "max_speed": float(speed.max()) if speed.size else 0.0,
-        "max_ellipse": float(ratio.max()) if command.size and math.isfinite(lim["max_vy"]) else math.nan,
+        "max_ellipse": float(ratio.max())
+        if command.size and math.isfinite(lim["max_vy"])
+        else math.nan,
     }
 
 
@@ -344,14 +346,12 @@ def findings(scenario: Scenario, outcomes: Sequence[RunOutcome]) -> list[dict[st
             passed = [r["door_width"] for r in rows if r.get("passed")]
             tried = sorted(r["door_width"] for r in rows)
             value = min(passed) if passed else None
-            text = (
-                f"narrowest door passed {value:.2f} m" if value is not None else "passed no door"
-            )
+            text = f"narrowest door passed {value:.2f} m" if value is not None else "passed no door"
             text += f" (of {', '.join(f'{t:.2f}' for t in tried)} m)"
         elif scenario.measure == "escape":
             value = any(bool(r.get("backed_into_wall")) for r in rows)
             statuses = ", ".join(str(r.get("status")) for r in rows)
-            text = ("backed into the wall" if value else "did not back into the wall")
+            text = "backed into the wall" if value else "did not back into the wall"
             text += f" ({statuses})"
         elif scenario.measure == "goal":
             value = all(r.get("status") == "succeeded" for r in rows)
