@@ -15,6 +15,7 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from dwatune.simulate.scenarios import load_scenario, run_scenario
 
@@ -42,3 +43,33 @@ def test_the_original_goal_distance_goes_round_the_cup_sideways() -> None:
     cmd = np.asarray(local.result.trace.command)
     past = np.asarray(local.result.trace.time_s) > 8.0
     assert np.mean(np.abs(cmd[past, 1])) > 0.4 > np.mean(np.abs(cmd[past, 0]))
+
+
+def test_goal_distance_setting_picks_the_goal_grid() -> None:
+    """``goal_distance: local_goal`` scores each sample on TrajectoryPlanner's goal grid (the
+    local goal's breadth-first distance), ``along_plan`` on the chapter's: on an L-shaped plan
+    round a corner the two differ, and local_goal's goal term is that grid's value."""
+    from dwatune.errors import PlannerError
+    from dwatune.planners.shared.grids import densify_plan, goal_distance_grid
+    from dwatune.types import Costmap, SampleStatus
+    from tests.test_revisited import line_plan, make, tick
+
+    free = np.zeros((120, 120), dtype=np.uint8)
+    plan = np.concatenate([line_plan(3.0, 4.5)[:-1], line_plan(3.025, 5.0, y=4.5)[:, [1, 0, 2]]])
+    plan[len(line_plan(3.0, 4.5)) - 1 :, 2] = np.pi / 2
+    terms = {}
+    for setting in ("along_plan", "local_goal"):
+        d = tick(make(keep=True, goal_distance=setting), free, plan, v=(0.3, 0.0, 0.0))
+        s = d.samples
+        assert s is not None
+        kept = s.status == SampleStatus.KEPT
+        goal_col = list(s.term_names).index("goal_dist")
+        terms[setting] = s.terms[kept, goal_col]
+        if setting == "local_goal":
+            grid, _ = goal_distance_grid(Costmap(free, 0.05, 0.0, 0.0), densify_plan(plan, 0.05))
+            ends = np.array([r[-1] for r, k in zip(s.rollouts or (), kept, strict=True) if k])
+            cells = np.floor(ends[:, :2] / 0.05).astype(int)
+            np.testing.assert_allclose(terms[setting], grid[cells[:, 1], cells[:, 0]])
+    assert not np.allclose(terms["along_plan"], terms["local_goal"])
+    with pytest.raises(PlannerError, match="RevisitedDWAPlannerROS/goal_distance"):
+        make(goal_distance="straight")
