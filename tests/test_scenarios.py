@@ -134,18 +134,24 @@ def test_missing_and_unparsable_files_are_one_line(tmp_path: Path) -> None:
     assert "no such map image" in result.stderr
 
 
-@pytest.mark.parametrize("columns", [None, "40"])
+@pytest.mark.parametrize(("columns", "markdown"), [(None, False), ("40", False), ("40", True)])
 def test_the_command_prints_a_whole_table_and_writes_the_files(
-    tmp_path: Path, columns: str | None
+    tmp_path: Path, columns: str | None, markdown: bool
 ) -> None:
     # The diagonal scenario cut to 2 simulated seconds and the ellipse run: a fast real run.
     folder = _scenario(tmp_path, timeout=2.0)
     out = tmp_path / "out"
-    result = cli("scenarios", folder, "--out", out, "--run", "revisited-dwa, ellipse",
+    flags = ["--markdown"] if markdown else []
+    result = cli("scenarios", folder, "--out", out, "--run", "revisited-dwa, ellipse", *flags,
                  columns=columns)  # fmt: skip
     assert result.exit_code == 0, result.output
     text = result.stdout
     assert "…" not in text
+    if markdown:
+        lines = text.splitlines()
+        assert lines[0].startswith("| scenario | world | run | outcome |")
+        assert lines[2].startswith("| diagonal | room | revisited-dwa, ellipse | timed_out |")
+        assert "| scenario | run | what it really does |" in lines
     row = next(
         line
         for line in text.splitlines()

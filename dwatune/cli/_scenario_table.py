@@ -84,19 +84,38 @@ def _picture(out: Path, scenario: Scenario, outcomes: Sequence[RunOutcome]) -> P
     return target
 
 
+HEADS = ("scenario", "world", "run", "outcome", "time s", "path m", "clearance m", "min vx",
+         "max speed", "ellipse")  # fmt: skip
+
+
+def _cells(r: dict[str, Any]) -> list[str]:
+    return [
+        r["scenario"], r["world"], r["run"], str(r.get("status")), _fmt(r.get("time_s"), 1),
+        _fmt(r.get("path_length_m")), _fmt(r.get("min_clearance_m"), 3),
+        _fmt(r.get("min_cmd_vx")), _fmt(r.get("max_speed"), 3), _fmt(r.get("max_ellipse"), 3),
+    ]  # fmt: skip
+
+
 def _table(rows: Sequence[dict[str, Any]]) -> Table:
     table = Table(title="runs")
-    heads = ("scenario", "world", "run", "outcome", "time s", "path m", "clearance m",
-             "min vx", "max speed", "ellipse")  # fmt: skip
-    for h in heads:
+    for h in HEADS:
         table.add_column(h, no_wrap=True)
     for r in rows:
-        table.add_row(
-            r["scenario"], r["world"], r["run"], str(r.get("status")), _fmt(r.get("time_s"), 1),
-            _fmt(r.get("path_length_m")), _fmt(r.get("min_clearance_m"), 3),
-            _fmt(r.get("min_cmd_vx")), _fmt(r.get("max_speed"), 3), _fmt(r.get("max_ellipse"), 3),
-        )  # fmt: skip
+        table.add_row(*_cells(r))
     return table
+
+
+def markdown(rows: Sequence[dict[str, Any]], lines: Sequence[dict[str, Any]]) -> str:
+    """The two tables (runs, findings) as Markdown, as the README shows them."""
+
+    def table(heads: Sequence[str], body: Sequence[Sequence[str]]) -> list[str]:
+        out = ["| " + " | ".join(heads) + " |", "| " + " | ".join("---" for _ in heads) + " |"]
+        return out + ["| " + " | ".join(cells) + " |" for cells in body]
+
+    runs = table(HEADS, [_cells(r) for r in rows])
+    found = table(("scenario", "run", "what it really does"),
+                  [(f["scenario"], f["run"], f["finding"]) for f in lines])  # fmt: skip
+    return "\n".join([*runs, "", *found])
 
 
 def _finding_table(lines: Sequence[dict[str, Any]]) -> Table:
@@ -110,10 +129,15 @@ def _finding_table(lines: Sequence[dict[str, Any]]) -> Table:
 
 
 def run_all(
-    folder: Path, out: Path, worlds: Sequence[str] | None, runs: Sequence[str] | None
+    folder: Path,
+    out: Path,
+    worlds: Sequence[str] | None,
+    runs: Sequence[str] | None,
+    as_markdown: bool = False,
 ) -> None:
     """Run every scenario under ``folder`` and write ``out``: ``results.csv``,
-    ``results.json`` (rows and findings), ``scenario_<name>.png`` and ``runs/``."""
+    ``results.json`` (rows and findings), ``scenario_<name>.png`` and ``runs/``; print the
+    tables (as Markdown with ``as_markdown``)."""
     scenarios = [load_scenario(p) for p in find_scenarios(folder)]
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -141,7 +165,10 @@ def run_all(
         frame.to_csv(out / "results.csv", index=False)
         doc = {"runs": rows, "findings": lines, "pictures": pictures}
         (out / "results.json").write_text(json.dumps(doc, indent=2, default=str) + "\n")
-    print_table(_table(rows))
-    print_table(_finding_table(lines))
+    if as_markdown:
+        stdout.print(markdown(rows, lines), soft_wrap=True, markup=False)
+    else:
+        print_table(_table(rows))
+        print_table(_finding_table(lines))
     stdout.print(f"wrote {out / 'results.csv'}, results.json and {len(pictures)} pictures",
                  soft_wrap=True, markup=False)  # fmt: skip

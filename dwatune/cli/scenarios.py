@@ -22,6 +22,9 @@ def command(
     run: Annotated[
         list[str] | None, typer.Option(help="Only the runs with this label (repeatable).")
     ] = None,
+    as_markdown: Annotated[
+        bool, typer.Option("--markdown", help="Print the tables as Markdown.")
+    ] = False,
     generate: Annotated[
         bool,
         typer.Option("--generate", help="Write the shipped scenarios into FOLDER, run nothing."),
@@ -37,4 +40,4 @@ def command(
             return
         from dwatune.cli._scenario_table import run_all
 
-        run_all(folder, out, world, run)
+        run_all(folder, out, world, run, as_markdown)
