@@ -17,10 +17,12 @@ def command(
         Path, typer.Option(help="Where the table (CSV, JSON), pictures and runs go.")
     ] = Path("scenarios_out"),
     world: Annotated[
-        list[str] | None, typer.Option(help="Only the worlds with this label (repeatable).")
+        list[str] | None,
+        typer.Option(metavar="LABEL", help="Only the worlds with this label (repeatable)."),
     ] = None,
     run: Annotated[
-        list[str] | None, typer.Option(help="Only the runs with this label (repeatable).")
+        list[str] | None,
+        typer.Option(metavar="LABEL", help="Only the runs with this label (repeatable)."),
     ] = None,
     as_markdown: Annotated[
         bool, typer.Option("--markdown", help="Print the tables as Markdown.")
