@@ -75,6 +75,9 @@ def command(
         float, typer.Option(help="With REC and --world scans: the map's cell size (m).")
     ] = 0.05,
     as_json: Annotated[bool, typer.Option("--json", help="Print the outcome as JSON.")] = False,
+    out: Annotated[
+        Path | None, typer.Option(help="Write the run (trace.parquet, world, outcome) here.")
+    ] = None,
 ) -> None:
     """Drive the planner from the start to the goal on a simulated robot; print the outcome.
 
@@ -125,6 +128,10 @@ def command(
             grid, s, g, planner, profile or [], set_ or [], timeout, recovery=not no_recovery,
             record=record, laser=laser,
         )  # fmt: skip
+        if out is not None:
+            from dwatune.simulate.runfolder import save_simulation
+
+            save_simulation(out, result, grid, planner, profile or [], set_ or [], s, g)
     o = result.outcome
     if as_json:
         stdout.print(json.dumps(o.as_dict(), indent=2), soft_wrap=True, markup=False)

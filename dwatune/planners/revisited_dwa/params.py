@@ -67,6 +67,10 @@ class RevisitedParams:
     heading_scoring_timestep: float = trajectory_param("heading_scoring_timestep")
     simple_attractor: bool = trajectory_param("simple_attractor")
     admissible_set: str = param("ellipse", note="ellipse (the chapter) or rectangle")
+    goal_distance: str = param(
+        "along_plan",
+        note="along_plan (the chapter, figure 5.12) or local_goal (TrajectoryPlanner's)",
+    )
     prune_plan: bool = trajectory_param("prune_plan")
     xy_goal_tolerance: float = trajectory_param("xy_goal_tolerance")
     yaw_goal_tolerance: float = trajectory_param("yaw_goal_tolerance")
