@@ -17,6 +17,7 @@ from dwatune.cli._common import stdout, user_errors
 from dwatune.errors import UsageError
 
 if TYPE_CHECKING:
+    from dwatune.sweep.executors import Workers
     from dwatune.sweep.plan import Sweep, SweepSpec
 
 FORMATS = (".png", ".svg", ".pdf")
@@ -179,6 +180,8 @@ def command(
     """Run every configuration over every recording; rank them and say which keys matter."""
     with user_errors(ctx):
         from dwatune.sweep.plan import plan_sweep
+        from dwatune.sweep.rank import parse_objective
+        from dwatune.sweep.session import start_workers
 
         given: dict[str, Any] = {
             "zip": zip_,
@@ -190,11 +193,15 @@ def command(
         spec = _spec(
             config, recordings or [], planner or [], profile or [], set_ or [], grid or [], given
         )
-        sweep = plan_sweep(spec)
-        from dwatune.sweep.rank import parse_objective
-
-        parse_objective(spec.objective, _metric_names(sweep))
-        _run(sweep, out, jobs, scheduler, resume, keep_ticks)
+        # Started first: the workers start up (and prepare the recordings) while the sweep is
+        # checked; a sweep that fails its checks stops them unused.
+        workers = start_workers(spec, jobs, scheduler)
+        try:
+            sweep = plan_sweep(spec)
+            parse_objective(spec.objective, _metric_names(sweep))
+            _run(sweep, out, jobs, scheduler, resume, keep_ticks, workers)
+        finally:
+            workers.close()
         _print_report(out, top)
 
 
@@ -212,6 +219,7 @@ def _run(
     scheduler: str | None,
     resume: bool,
     keep_ticks: bool,
+    workers: Workers,
 ) -> None:
     from rich.progress import (
         BarColumn,
@@ -223,10 +231,10 @@ def _run(
 
     from dwatune.sweep.session import default_jobs, run_sweep
 
-    workers = jobs or default_jobs()
-    where = f"Dask {scheduler}" if scheduler else f"{workers} local processes"
+    count = jobs or default_jobs()
+    where = f"Dask {scheduler}" if scheduler else f"{count} local processes"
     if scheduler == "local":
-        where = f"a Dask LocalCluster of {workers} workers"
+        where = f"a Dask LocalCluster of {count} workers"
     show = stdout.is_terminal
     state = {"failed": 0, "t0": time.perf_counter()}
     bar = Progress(
@@ -253,7 +261,9 @@ def _run(
 
     try:
         with bar:
-            outcome = run_sweep(sweep, out, jobs, scheduler, resume, advance, start, keep_ticks)
+            outcome = run_sweep(
+                sweep, out, jobs, scheduler, resume, advance, start, keep_ticks, workers
+            )
     except KeyboardInterrupt:
         stdout.print(f"interrupted: the finished runs are in {out}; --resume runs the rest")
         raise typer.Exit(130) from None

@@ -29,6 +29,10 @@ fresh replay. All still give the same results as a fresh replay.
 A shared run's ``obstacles`` (``obstacles.npz``) are those of every prepared costmap, gathered
 once; a run stopped part-way keeps them all.
 
+A recording whose inputs fail part-way (a damaged part, a transform that stops) is prepared up
+to the failing tick and keeps the error (:attr:`PreparedInputs.stopped`): each run plans the
+ticks before it and then stops with that error, as a fresh replay does.
+
 Memory is bounded: prepared windows are held in memory up to ``memory_mb``, the rest written
 to files in a private temporary folder (deleted by :meth:`PreparedInputs.close`, or when the
 object is collected). :attr:`PreparedInputs.key` names what was prepared (the recording's
@@ -37,6 +41,7 @@ sha256, the costmap parameters, the controller frequency and the options).
 
 from __future__ import annotations
 
+import itertools
 import pickle
 import tempfile
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -57,7 +62,8 @@ from dwatune.engine import (
     TickResult,
 )
 from dwatune.engine.core import TickSink
-from dwatune.planners.base import Planner, load_planner
+from dwatune.errors import DwatuneError
+from dwatune.planners.base import Planner, build_planner, load_planner
 from dwatune.profiles import Profile
 from dwatune.recording import Recording
 from dwatune.replay.collect import ReplayResult, gather
@@ -91,6 +97,8 @@ class PreparedInputs:
     key: InputsKey
     obstacles: ObstacleMosaic = field(default_factory=ObstacleMosaic)
     """The obstacles the prepared costmaps held (``obstacles.npz``)."""
+    stopped: DwatuneError | None = None
+    """Why preparing ended before the span's end (the ticks before it are prepared), or None."""
     _memory: list[list[_Tick]] = field(default_factory=list, repr=False)
     _spilled: list[Path] = field(default_factory=list, repr=False)
     _folder: tempfile.TemporaryDirectory[str] | None = field(default=None, repr=False)
@@ -104,10 +112,17 @@ class PreparedInputs:
             yield window
 
     def frames(self) -> Iterator[Frame]:
-        """The prepared frames, in time order."""
+        """The prepared frames, in time order; raises :attr:`stopped` after the last."""
+        for frame, _, _ in self.ticks():
+            yield frame
+
+    def ticks(self) -> Iterator[_Tick]:
+        """The prepared ticks (frame, costmap, seconds), in time order; raises :attr:`stopped`
+        after the last."""
         for window in self.windows():
-            for frame, _, _ in window:
-                yield frame
+            yield from window
+        if self.stopped is not None:
+            raise self.stopped
 
     def shares(self, profile: Profile[Any]) -> bool:
         """Whether ``profile`` sees these costmaps: the same ticks, and recorded costmaps or
@@ -145,8 +160,10 @@ def prepare_inputs(
     """Make the frames and costmaps of ``recording`` for ``profile``'s costmap parameters and
     controller frequency, as a replay with ``options`` would see them (module docstring).
 
+    A :class:`DwatuneError` part-way keeps the ticks prepared before it (module docstring).
+
     Raises:
-        RecordingError: A needed input is missing, or the span is empty.
+        RecordingError: A needed input is missing, the span is empty, or the first tick fails.
     """
     opts = options or ReplayOptions()
     key = InputsKey(recording.files.key, profile.costmap_key(), profile.controller_frequency, opts)
@@ -155,15 +172,26 @@ def prepare_inputs(
     budget = memory_mb * 1e6
     held = 0.0
     first = True
-    for window in frames.windows():
+    count = 0
+    windows = frames.windows()
+    while prepared.stopped is None:
         ticks: list[_Tick] = []
-        for frame in window:
-            if first:
-                costmaps.warm_up(frame)
-                first = False
-            costmap, seconds = costmaps.at(frame)
-            prepared.obstacles.add_costmap(costmap)
-            ticks.append((frame, costmap, seconds))
+        try:
+            window = next(windows, None)
+            if window is None:
+                break
+            for frame in window:
+                if first:
+                    costmaps.warm_up(frame)
+                    first = False
+                costmap, seconds = costmaps.at(frame)
+                prepared.obstacles.add_costmap(costmap)
+                ticks.append((frame, costmap, seconds))
+                count += 1
+        except DwatuneError as err:
+            if not count:
+                raise
+            prepared.stopped = err
         size = _nbytes(ticks)
         if held + size <= budget:
             prepared._memory.append(ticks)
@@ -186,9 +214,12 @@ def run_config(
     sinks: Sequence[TickSink] = (),
     progress: Callable[[TickResult], None] | None = None,
     argv: Sequence[str] | None = None,
+    warm_up: bool = True,
 ) -> ReplayResult:
     """Plan the prepared inputs with a fresh ``planner`` configured by ``profile``; the same
-    result as a fresh replay of that configuration (module docstring).
+    result as a fresh replay of that configuration (module docstring). ``warm_up`` False skips
+    the throwaway planner that loads the kernels before the first tick (for a process that has
+    run this planner already: only the timings would differ).
 
     Raises:
         PlannerError: The planner is unknown or cannot be built from ``profile``.
@@ -203,12 +234,19 @@ def run_config(
         # Other ticks: nothing prepared fits.
         costmaps, frames = _sources(rec, profile, opts)
     elif prepared.shares(profile) and not getattr(cls, "resets_costmap", False):
-        costmaps = CostmapSequence((f.time_ns, c, s) for w in prepared.windows() for f, c, s in w)
-        frames = prepared.frames()
+        # One pass over the prepared ticks feeds both (spilled windows are read once).
+        for_frames, for_costmaps = itertools.tee(prepared.ticks())
+        costmaps = CostmapSequence((f.time_ns, c, s) for f, c, s in for_costmaps)
+        frames = (f for f, _, _ in for_frames)
         obstacles = prepared.obstacles
     else:
         costmaps, frames = _sources(rec, profile, opts)[0], prepared.frames()
-    engine = Engine.build(cls, profile, costmaps, rec.start_ns, keep_rollouts)
+    if warm_up:
+        engine = Engine.build(cls, profile, costmaps, rec.start_ns, keep_rollouts)
+    else:
+        config = profile.config()
+        built = build_planner(cls, config, keep_rollouts)
+        engine = Engine(built, costmaps, profile, rec.start_ns)
     ticks = engine.run_ticks(frames)
     return gather(ticks, rec, name, profile, opts, sinks, progress, argv, obstacles)
 

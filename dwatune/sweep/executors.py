@@ -1,7 +1,10 @@
 """Where a sweep's runs execute: local worker processes, or a Dask distributed cluster.
 
 Both call :func:`dwatune.sweep.runner.run_one` and hand each finished row to ``on_row`` in the
-calling process, which stores it. A run lost with its worker (the process killed) is run once
+calling process, which stores it. Both start before the sweep is checked (:func:`start`), so
+that the workers' start-up (process spawn, imports, a first recording prepared from the
+``warm`` hints) overlaps the checking; and both send a worker the runs of the recordings it has
+prepared first (:class:`Assigner`). A run lost with its worker (the process killed) is run once
 more; lost a second time, it becomes an error row.
 """
 
@@ -9,17 +12,18 @@ from __future__ import annotations
 
 import logging
 import multiprocessing
+import threading
 from collections import Counter, deque
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
+from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from dwatune.errors import UsageError
-from dwatune.sweep.runner import Task, run_one
+from dwatune.sweep.runner import KEEP_PREPARED, Task
 
 OnRow = Callable[[Task, dict[str, Any]], None]
 LOST_TWICE = "its worker was lost twice during this run (killed, or out of memory)"
+Key = tuple[tuple[str, ...], str]
 
 
 def _lost_row(task: Task, why: str) -> dict[str, Any]:
@@ -31,85 +35,272 @@ def _lost_row(task: Task, why: str) -> dict[str, Any]:
         "status": "error",
         "error": why,
         "compute_s": float("nan"),
+        "prepare_s": float("nan"),
         "worker": "",
     }
 
 
-def run_local(tasks: Sequence[Task], jobs: int, on_row: OnRow) -> None:
-    """Run ``tasks`` on ``jobs`` spawned processes, at most ``jobs`` in flight (so that a run
-    in flight is a run being computed, and a broken pool loses only those)."""
-    pending = deque(tasks)
-    lost: Counter[str] = Counter()
-    context = multiprocessing.get_context("spawn")
-    while pending:
-        with ProcessPoolExecutor(jobs, mp_context=context) as pool:
-            inflight: dict[Future[dict[str, Any]], Task] = {}
-            broken = False
-            while (pending and not broken) or inflight:
-                while pending and not broken and len(inflight) < jobs:
-                    task = pending.popleft()
-                    try:
-                        inflight[pool.submit(run_one, task)] = task
-                    except BrokenProcessPool:
-                        pending.appendleft(task)
-                        broken = True
-                done, _ = wait(inflight, return_when=FIRST_COMPLETED)
-                for future in done:
-                    task = inflight.pop(future)
-                    try:
-                        row = future.result()
-                    except BrokenProcessPool:
-                        # A worker died: every run in flight failed with it; a new pool runs
-                        # them again (once).
-                        broken = True
-                        lost[task.run_id] += 1
-                        if lost[task.run_id] >= 2:
-                            on_row(task, _lost_row(task, LOST_TWICE))
-                        else:
-                            pending.appendleft(task)
-                        continue
-                    on_row(task, row)
+class Assigner:
+    """The runs not yet sent, by prepared inputs; :meth:`next_for` picks a worker's next run:
+    one on inputs it holds, else inputs no worker holds, else those most runs are left of per
+    holder (so a recording is prepared on a second worker only when that saves time)."""
+
+    def __init__(self, tasks: Sequence[Task]) -> None:
+        self.left: dict[Key, deque[Task]] = {}
+        for task in tasks:
+            self.left.setdefault(task.inputs_key, deque()).append(task)
+        self.holds: dict[Any, list[Key]] = {}
+
+    def again(self, task: Task) -> None:
+        """Send ``task`` again (first among its inputs' runs)."""
+        self.left.setdefault(task.inputs_key, deque()).appendleft(task)
+
+    def held(self, worker: Any, key: Key) -> None:
+        """``worker`` has (or is preparing) ``key``'s inputs; it keeps the latest few."""
+        keys = [k for k in self.holds.get(worker, []) if k != key]
+        self.holds[worker] = [*keys, key][-KEEP_PREPARED:]
+
+    def forget(self, worker: Any) -> None:
+        """``worker`` is gone."""
+        self.holds.pop(worker, None)
+
+    def next_for(self, worker: Any) -> Task | None:
+        """The run ``worker`` should do next (None when none is left)."""
+        mine = [k for k in reversed(self.holds.get(worker, [])) if self.left.get(k)]
+        if mine:
+            key = mine[0]
+        else:
+            open_ = [k for k, runs in self.left.items() if runs]
+            if not open_:
+                return None
+            holders = Counter(k for keys in self.holds.values() for k in keys)
+            key = min(open_, key=lambda k: (holders[k] > 0, -len(self.left[k]) / (holders[k] + 1)))
+        self.held(worker, key)
+        return self.left[key].popleft()
 
 
-def run_dask(
-    tasks: Sequence[Task], scheduler: str, jobs: int, on_row: OnRow, tag: str = "sweep"
-) -> None:
-    """Run ``tasks`` on the Dask cluster at ``scheduler`` (``tcp://host:8786``), or on a
-    LocalCluster of ``jobs`` single-threaded worker processes for ``local``; ``tag`` makes the
-    task keys unique on a shared scheduler.
+def _worker_main(conn: Connection) -> None:
+    """A local worker: import the runner at once, then run what the parent sends until it
+    closes the pipe. ``("warm", task)`` prepares a run's inputs, ``("run", task)`` sends back
+    its row."""
+    try:
+        from dwatune.sweep import runner
+
+        while True:
+            kind, task = conn.recv()
+            if kind == "warm":
+                runner.warm(task)
+            else:
+                conn.send(runner.run_one(task))
+    except (EOFError, OSError, KeyboardInterrupt):
+        return  # the parent is gone, or the user pressed Ctrl-C
+
+
+class LocalWorkers:
+    """``jobs`` spawned worker processes, started at once, worker i preparing ``hints[i]``'s
+    inputs first; each has one run at a time, so that a run in flight is a run being computed
+    and a killed worker loses only its own."""
+
+    def __init__(self, jobs: int, hints: Sequence[Task] = ()) -> None:
+        self._context = multiprocessing.get_context("spawn")
+        self._workers: dict[int, tuple[Any, Connection]] = {}
+        self._serial = 0
+        self._hints: dict[int, Task] = {}
+        for i in range(jobs):
+            wid = self._spawn()
+            if i < len(hints) and self._send(wid, ("warm", hints[i])):
+                self._hints[wid] = hints[i]
+
+    def _send(self, wid: int, message: tuple[str, Task]) -> bool:
+        """Send ``message`` to worker ``wid``; False when it is dead (it is then replaced)."""
+        conn = self._workers[wid][1]
+        try:
+            conn.send(message)
+        except OSError:
+            self._bury(wid)
+            return False
+        return True
+
+    def _bury(self, wid: int) -> int:
+        """Forget dead worker ``wid``; a fresh one takes its place (its id returned)."""
+        process, conn = self._workers.pop(wid)
+        process.join()
+        conn.close()
+        return self._spawn()
+
+    def _spawn(self) -> int:
+        parent, child = self._context.Pipe()
+        process = self._context.Process(target=_worker_main, args=(child,), daemon=True)
+        process.start()
+        child.close()
+        self._serial += 1
+        self._workers[self._serial] = (process, parent)
+        return self._serial
+
+    def run(self, tasks: Sequence[Task], on_row: OnRow, tag: str = "sweep") -> None:
+        """Run ``tasks``, calling ``on_row`` with each row (``tag`` is for Dask's keys)."""
+        assigner = Assigner(tasks)
+        for wid, hint in self._hints.items():
+            assigner.held(wid, hint.inputs_key)
+        busy: dict[int, Task] = {}
+        lost: Counter[str] = Counter()
+
+        def feed(wid: int) -> None:
+            while (task := assigner.next_for(wid)) is not None:
+                if self._send(wid, ("run", task)):
+                    busy[wid] = task
+                    return
+                assigner.forget(wid)
+                assigner.again(task)
+                wid = self._serial  # the fresh worker that replaced it
+
+        def collect(wid: int) -> None:
+            task = busy.pop(wid)
+            conn = self._workers[wid][1]
+            try:
+                row = conn.recv() if conn.poll() else None
+            except (EOFError, OSError):
+                row = None
+            if row is not None:
+                on_row(task, row)
+                return
+            # The worker died with this run: a fresh worker takes its place.
+            assigner.forget(wid)
+            self._bury(wid)
+            lost[task.run_id] += 1
+            if lost[task.run_id] >= 2:
+                on_row(task, _lost_row(task, LOST_TWICE))
+            else:
+                assigner.again(task)
+
+        for wid in list(self._workers):
+            feed(wid)
+        while busy:
+            waits: dict[Any, int] = {}
+            for wid in busy:
+                process, conn = self._workers[wid]
+                waits[conn] = waits[process.sentinel] = wid
+            for ready in wait(list(waits)):
+                if waits[ready] in busy:  # not both its pipe and its death in one wait
+                    collect(waits[ready])
+            for wid in [w for w in self._workers if w not in busy]:
+                feed(wid)
+
+    def close(self) -> None:
+        """Stop every worker: closing its pipe ends an idle one; one still busy (the sweep
+        failed its checks, or was interrupted) is terminated."""
+        for _, conn in self._workers.values():
+            conn.close()
+        for process, _ in self._workers.values():
+            process.join(timeout=1)
+            if process.is_alive():
+                process.terminate()
+                process.join()
+        self._workers.clear()
+
+
+def _import_runner() -> None:
+    """Run on each Dask worker at start: the imports a run needs."""
+    import dwatune.sweep.runner  # noqa: F401
+
+
+class DaskWorkers:
+    """A client of the Dask cluster at ``scheduler`` (``tcp://host:8786``), or of a
+    LocalCluster of ``jobs`` single-threaded worker processes for ``local``, connected in a
+    background thread (so that the sweep is checked meanwhile); ``tag`` makes the task keys
+    unique on a shared scheduler.
 
     The scheduler reschedules a run whose worker died; a LocalCluster allows one such loss per
     run (``distributed.scheduler.allowed-failures`` = 1), then the run is an error row.
     """
-    import dask
-    from distributed import Client, LocalCluster, as_completed
-    from distributed.scheduler import KilledWorker
 
-    # distributed logs every worker's start and stop (and, closing, their lost heartbeats):
-    # not the user's business unless it is an error.
-    logging.getLogger("distributed").setLevel(logging.ERROR)
-    cluster: Any = None
-    try:
-        if scheduler == "local":
-            with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
-                cluster = LocalCluster(  # type: ignore[no-untyped-call]
-                    n_workers=jobs,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=":0",
-                    silence_logs=logging.ERROR,
-                )
-            client = Client(cluster)  # type: ignore[no-untyped-call]
-        else:
-            client = Client(scheduler, timeout="10s")  # type: ignore[no-untyped-call]
-    except OSError as err:
-        msg = f"--scheduler {scheduler}: cannot reach the Dask scheduler ({err})"
-        raise UsageError(msg) from err
-    try:
-        futures = {
-            client.submit(run_one, task, key=f"dwatune-{tag}-{task.run_id}", pure=False): task
-            for task in tasks
-        }
+    def __init__(self, scheduler: str, jobs: int, hints: Sequence[Task] = ()) -> None:
+        self.scheduler = scheduler
+        self.jobs = jobs
+        self.hints = tuple(hints)
+        self._warmed: dict[Key, str] = {}
+        self._warming: list[Any] = []  # the warm-up futures, kept so that they are not dropped
+        self.cluster: Any = None
+        self.client: Any = None
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._connect, daemon=True)
+        self._thread.start()
+
+    def _connect(self) -> None:
+        try:
+            import dask
+            from distributed import Client, LocalCluster
+
+            # distributed logs every worker's start and stop (and, closing, their lost
+            # heartbeats): not the user's business unless it is an error.
+            logging.getLogger("distributed").setLevel(logging.ERROR)
+            if self.scheduler == "local":
+                with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+                    self.cluster = LocalCluster(  # type: ignore[no-untyped-call]
+                        n_workers=self.jobs,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=":0",
+                        silence_logs=logging.ERROR,
+                    )
+                self.client = Client(self.cluster)  # type: ignore[no-untyped-call]
+            else:
+                self.client = Client(self.scheduler, timeout="10s")  # type: ignore[no-untyped-call]
+            self.client.run(_import_runner, wait=False)
+            self._warm()
+        except BaseException as err:  # reported in the calling thread by ready()
+            self._error = err
+
+    def _warm(self) -> None:
+        """Have worker i prepare ``hints[i]``'s inputs (before its first run arrives)."""
+        from dwatune.sweep.runner import warm
+
+        addresses = sorted(self.client.scheduler_info()["workers"])
+        for address, hint in zip(addresses, self.hints, strict=False):
+            future = self.client.submit(warm, hint, workers=[address], pure=False, priority=10)
+            self._warming.append(future)
+            self._warmed.setdefault(hint.inputs_key, address)
+
+    def ready(self) -> Any:
+        """The connected client. Raises UsageError when the scheduler cannot be reached."""
+        self._thread.join()
+        if isinstance(self._error, OSError):
+            msg = f"--scheduler {self.scheduler}: cannot reach the Dask scheduler ({self._error})"
+            raise UsageError(msg) from self._error
+        if self._error is not None:
+            raise self._error
+        return self.client
+
+    def run(self, tasks: Sequence[Task], on_row: OnRow, tag: str = "sweep") -> None:
+        """Run ``tasks``; ``on_row`` with each row. When there are at least as many recordings
+        as workers, each recording's runs prefer the worker warmed with it (loosely: an idle
+        worker may still take them)."""
+        from distributed import as_completed
+        from distributed.scheduler import KilledWorker
+
+        from dwatune.sweep.runner import run_one
+
+        client = self.ready()
+        addresses = sorted(client.scheduler_info()["workers"])
+        prefer: dict[Key, str] = {}
+        keys = list(dict.fromkeys(t.inputs_key for t in tasks))
+        if addresses and len(keys) >= len(addresses):
+            for i, key in enumerate(keys):
+                prefer[key] = self._warmed.get(key, addresses[i % len(addresses)])
+        # Runs of one recording together, so that a worker keeps the recording it holds.
+        ordered = sorted(tasks, key=lambda t: keys.index(t.inputs_key))
+        futures = {}
+        for task in ordered:
+            where = prefer.get(task.inputs_key)
+            future = client.submit(
+                run_one,
+                task,
+                key=f"dwatune-{tag}-{task.run_id}",
+                pure=False,
+                workers=[where] if where else None,
+                allow_other_workers=bool(where),
+            )
+            futures[future] = task
         for future in as_completed(futures):  # type: ignore[no-untyped-call]
             task = futures.pop(future)
             try:
@@ -118,7 +309,23 @@ def run_dask(
                 row = _lost_row(task, LOST_TWICE)
             on_row(task, row)
             future.release()
-    finally:
-        client.close()  # type: ignore[no-untyped-call]
-        if cluster is not None:
-            cluster.close()
+
+    def close(self) -> None:
+        """Close the client (and the LocalCluster this started)."""
+        self._thread.join()
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+Workers = LocalWorkers | DaskWorkers
+
+
+def start(jobs: int, scheduler: str | None = None, hints: Sequence[Task] = ()) -> Workers:
+    """Start the workers of a sweep (:class:`DaskWorkers` for a ``scheduler``, else
+    :class:`LocalWorkers`), worker i warmed with ``hints[i]``; they start up while the caller
+    goes on."""
+    if scheduler:
+        return DaskWorkers(scheduler, jobs, hints)
+    return LocalWorkers(jobs, hints)

@@ -1,8 +1,10 @@
 """A sweep's definition (from the command line or a YAML file) checked and expanded into runs.
 
 Everything is checked before any run starts, each configuration by resolving its profile once
-(cheap): an unknown key (with the nearest name), an empty or reversed range, a value outside the
-parameter's range, a value of the wrong type, a recording that does not open.
+(the profile files read once per planner, each configuration's values put on top; the runs
+carry their resolved profiles, so no worker reads a profile file): an unknown key (with the
+nearest name), an empty or reversed range, a value outside the parameter's range, a value of
+the wrong type, a recording that does not open.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import yaml
 
 from dwatune import __version__
 from dwatune.errors import DwatuneError, UsageError
+from dwatune.profiles import Profile
 from dwatune.recording.identity import RecordingFiles
 from dwatune.replay import ReplayOptions
 from dwatune.replay.results import profile_dict
@@ -191,27 +194,37 @@ def plan_sweep(spec: SweepSpec, argv: Sequence[str] | None = None) -> Sweep:
             msg = f"--grid {a.key}: no such parameter of {planners}{_nearest(a.key, every)}"
             raise UsageError(msg)
     configs: list[dict[str, Any]] = []
-    runs: list[tuple[int, PlannerChoice, tuple[str, ...], dict[str, Any]]] = []
+    runs: list[tuple[int, PlannerChoice, tuple[str, ...], dict[str, Any], Profile[Any]]] = []
     for p in spec.planners:
-        cls = load_planner(p.name)
         mine = [a for a in axes if a.key in names[p.name]]
         for values in configurations(mine, spec.zip, spec.random, spec.seed):
             sets = (*spec.sets, *(f"{k}={set_value(v)}" for k, v in values.items()))
             try:
-                profile = resolve_profile(cls.Params, p.profiles, sets)
+                profile = bases[p.name].with_values(values, source="--grid")
             except DwatuneError as err:
                 shown = ", ".join(f"{k}={v}" for k, v in values.items())
                 msg = f"configuration {shown}: {err}"
                 raise UsageError(msg) from err
             for key, value in values.items():
                 _check_value(key, value, profile.entry(key))
-            runs.append((len(configs), p, sets, values))
+            runs.append((len(configs), p, sets, values, profile))
             configs.append({"config": len(configs), "planner": p.name, **values})
     # Opened last: the checks above are cheap, opening a recording is not.
     recordings = _unique([_open(paths, spec) for paths in spec.recordings])
     tasks = [
-        Task(config, p.name, p.profiles, sets, paths, name, spec.options, values, index)
-        for config, p, sets, values in runs
+        Task(
+            config,
+            p.name,
+            p.profiles,
+            sets,
+            paths,
+            name,
+            spec.options,
+            values,
+            index,
+            profile=profile,
+        )
+        for config, p, sets, values, profile in runs
         for index, (paths, name) in enumerate(recordings)
     ]
     definition = spec.definition()

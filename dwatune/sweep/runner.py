@@ -4,21 +4,24 @@ This module is the sweep's only contact with the replay: :func:`run_one` is what
 calls in its workers; :func:`recording_name` checks each recording up front. What does not
 depend on the configuration (the opened recording, its frames and costmaps:
 :func:`~dwatune.replay.prepare_inputs`) is kept per worker process and reused by every
-configuration planned on it (:func:`~dwatune.replay.run_config`).
+configuration planned on it (:func:`~dwatune.replay.run_config`); so are the loaded planner
+classes, and a planner's kernels are loaded once per process (:func:`warm`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import socket
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from dwatune.errors import DwatuneError
+from dwatune.planners.base import Planner
 from dwatune.profiles import Profile
 from dwatune.replay import (
     PreparedInputs,
@@ -59,9 +62,18 @@ METRICS = (
 #: The row's entry holding the per-tick table (``keep_ticks``); the store writes it apart.
 TICKS = "_ticks"
 
+#: Recordings whose prepared inputs a worker keeps (the latest used); an executor sends a
+#: worker the runs of the recordings it holds, so more would only cost memory.
+KEEP_PREPARED = 2
+
 # Inputs prepared in this process, by recording and options: the opened recording, its frames
-# and the costmaps of the first configuration's costmap parameters, reused by every run on it.
-_PREPARED: dict[tuple[tuple[str, ...], str], PreparedInputs] = {}
+# and the costmaps of the first configuration's costmap parameters, reused by every run on it;
+# or the error that preparing it raised (each of its runs is that error row).
+_PREPARED: OrderedDict[tuple[tuple[str, ...], str], PreparedInputs | DwatuneError] = OrderedDict()
+# Planner classes loaded in this process (entry points are scanned once), and those whose
+# kernels a run has loaded already (later runs skip the engine's warm-up planner).
+_CLASSES: dict[str, type[Planner]] = {}
+_WARM: set[str] = set()
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,6 +90,14 @@ class Task:
     values: dict[str, Any] = field(default_factory=dict)
     recording_index: int = 0
     keep_ticks: bool = False
+    profile: Profile[Any] | None = None
+    """The configuration's resolved profile (the sweep resolves it when checking); None: the
+    worker resolves ``profiles`` and ``sets`` itself."""
+
+    @property
+    def inputs_key(self) -> tuple[tuple[str, ...], str]:
+        """What the run's prepared inputs are made from (runs with equal keys share them)."""
+        return (self.recording, repr(self.options))
 
     @property
     def run_id(self) -> str:
@@ -103,31 +123,86 @@ def flatten(summary: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _prepared(task: Task, profile: Profile[Any]) -> PreparedInputs:
-    """The inputs of ``task``'s recording from this worker's cache, prepared with ``profile``
-    (the first configuration this worker plans on it) when not there yet."""
-    # The recording read whole, once per worker: reading a window at a time (what bounds a
-    # long replay's memory) would open the source again in every run.
-    options = dataclasses.replace(task.options, window_s=None)
-    key = (task.recording, repr(options))
-    prepared = _PREPARED.get(key)
-    if prepared is None:
-        rec = open_for_replay([Path(p) for p in task.recording], options)
-        prepared = _PREPARED[key] = prepare_inputs(rec, profile, options)
-    return prepared
-
-
-def _plan_all(task: Task) -> tuple[pd.DataFrame, dict[str, Any], str | None]:
-    """Every tick of ``task``'s configuration over its prepared recording: the table, its
-    summary and why it stopped early (None when it did not), as a fresh replay gives them
-    (:func:`flatten` leaves the summary's text fields out of the row)."""
+def planner_class(name: str) -> type[Planner]:
+    """The planner class of ``name``, loaded once per process."""
     from dwatune.planners.base import load_planner
+
+    cls = _CLASSES.get(name)
+    if cls is None:
+        cls = _CLASSES[name] = load_planner(name)
+    return cls
+
+
+def task_profile(task: Task) -> Profile[Any]:
+    """The run's profile: the one the sweep resolved, else resolved from its files."""
+    if task.profile is not None:
+        return task.profile
     from dwatune.profiles import resolve_profile
 
-    cls = load_planner(task.planner)
-    profile = resolve_profile(cls.Params, task.profiles, task.sets)
-    result = run_config(_prepared(task, profile), task.planner, profile)
-    return result.ticks, result.summary, result.stopped
+    return resolve_profile(planner_class(task.planner).Params, task.profiles, task.sets)
+
+
+def _prepared(task: Task, profile: Profile[Any]) -> tuple[PreparedInputs, float]:
+    """The inputs of ``task``'s recording from this worker's cache, prepared with ``profile``
+    (the first configuration this worker plans on it) when not there yet; and the seconds
+    preparing them took in this call (0 when cached). Raises the error that preparing them
+    raised, for every run on them."""
+    key = task.inputs_key
+    prepared = _PREPARED.get(key)
+    seconds = 0.0
+    if prepared is None:
+        t0 = time.perf_counter()
+        try:
+            # The task's own options, windows and all: the recording is read once per worker
+            # either way, and a window at a time reads only the span's beams.
+            rec = open_for_replay([Path(p) for p in task.recording], task.options)
+            prepared = prepare_inputs(rec, profile, task.options)
+        except DwatuneError as err:
+            prepared = err
+        seconds = time.perf_counter() - t0
+        _PREPARED[key] = prepared
+        while len(_PREPARED) > KEEP_PREPARED:
+            _, dropped = _PREPARED.popitem(last=False)
+            if isinstance(dropped, PreparedInputs):
+                dropped.close()
+    _PREPARED.move_to_end(key)
+    if isinstance(prepared, DwatuneError):
+        raise prepared
+    return prepared, seconds
+
+
+def warm(task: Task) -> float:
+    """Ready this process for ``task`` before it is sent: prepare its recording's inputs and
+    load its planner's kernels (a throwaway plans the first tick); the seconds that took. An
+    error is left for the runs to report."""
+    from dwatune.engine import CostmapSequence, Engine
+
+    t0 = time.perf_counter()
+    try:
+        profile = task_profile(task)
+        prepared, _ = _prepared(task, profile)
+        if task.planner not in _WARM:
+            frame, costmap, seconds = next(prepared.ticks())
+            costmaps = CostmapSequence([(frame.time_ns, costmap, seconds)])
+            cls = planner_class(task.planner)
+            Engine.build(cls, profile, costmaps, prepared.recording.start_ns).step(frame)
+            _WARM.add(task.planner)
+    except DwatuneError:
+        pass
+    return time.perf_counter() - t0
+
+
+def _plan_all(task: Task) -> tuple[pd.DataFrame, dict[str, Any], str | None, float]:
+    """Every tick of ``task``'s configuration over its prepared recording: the table, its
+    summary, why it stopped early (None when it did not), as a fresh replay gives them
+    (:func:`flatten` leaves the summary's text fields out of the row); and the seconds spent
+    preparing the recording's inputs for it (0 when they were prepared before)."""
+    cls = planner_class(task.planner)
+    profile = task_profile(task)
+    prepared, prepare_s = _prepared(task, profile)
+    result = run_config(prepared, cls, profile, warm_up=task.planner not in _WARM)
+    _WARM.add(task.planner)
+    return result.ticks, result.summary, result.stopped, prepare_s
 
 
 def recording_name(
@@ -175,8 +250,11 @@ def agreement_rmse(row: dict[str, Any]) -> float | None:
 def run_one(task: Task) -> dict[str, Any]:
     """Run ``task`` and return its row; a run that raises gives an error row, never an
     exception. ``status`` is ``ok``, ``error`` (``error`` says why; a replay stopped part-way
-    keeps the metrics of its ticks) or ``interrupted`` (Ctrl-C: not a result, run it again)."""
+    keeps the metrics of its ticks) or ``interrupted`` (Ctrl-C: not a result, run it again).
+    ``prepare_s`` is the time this run spent preparing its recording's inputs (shared with the
+    later runs on it; 0 when they were ready), ``compute_s`` the rest of the run."""
     t0 = time.perf_counter()
+    prepare_s = 0.0
     row: dict[str, Any] = {
         "config": task.config,
         "planner": task.planner,
@@ -184,7 +262,7 @@ def run_one(task: Task) -> dict[str, Any]:
         **task.values,
     }
     try:
-        ticks, summary, stopped = _plan_all(task)
+        ticks, summary, stopped, prepare_s = _plan_all(task)
     except Exception as err:  # a crashing configuration is a row, not the end
         row.update(status="error", error=f"{type(err).__name__}: {' '.join(str(err).split())}")
     else:
@@ -196,6 +274,7 @@ def run_one(task: Task) -> dict[str, Any]:
         row.update(status=status, error=stopped or "")
         if task.keep_ticks:
             row[TICKS] = ticks
-    row["compute_s"] = time.perf_counter() - t0
+    row["compute_s"] = time.perf_counter() - t0 - prepare_s
+    row["prepare_s"] = prepare_s
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row

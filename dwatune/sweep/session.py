@@ -11,8 +11,8 @@ from pathlib import Path
 from typing import Any
 
 from dwatune.errors import UsageError
-from dwatune.sweep.executors import run_dask, run_local
-from dwatune.sweep.plan import Sweep
+from dwatune.sweep.executors import Workers, start
+from dwatune.sweep.plan import Sweep, SweepSpec
 from dwatune.sweep.runner import Task
 from dwatune.sweep.store import Store
 
@@ -43,6 +43,42 @@ def pending_tasks(sweep: Sweep, done: set[str]) -> list[Task]:
     return [t for t in sweep.tasks if t.run_id not in done]
 
 
+def _spread(firsts: list[Task], jobs: int) -> list[Task]:
+    """``jobs`` warm-up hints: the recordings in turn."""
+    return [firsts[i % len(firsts)] for i in range(jobs)] if firsts else []
+
+
+def spec_hints(spec: SweepSpec, jobs: int) -> list[Task]:
+    """What ``jobs`` workers can prepare before ``spec`` is checked: its recordings in turn,
+    with the first planner's base profile (unchecked: a worker keeps an error for the runs)."""
+    if not spec.planners:
+        return []
+    p = spec.planners[0]
+    firsts = [
+        Task(-1, p.name, p.profiles, spec.sets, paths, "", spec.options)
+        for paths in spec.recordings
+    ]
+    return _spread(firsts, jobs)
+
+
+def start_workers(
+    spec: SweepSpec, jobs: int | None = None, scheduler: str | None = None
+) -> Workers:
+    """Start the workers a sweep of ``spec`` will run on, before it is checked (``plan_sweep``)
+    so that their start-up overlaps the checks; pass them to :func:`run_sweep`, and close them.
+    Raises UsageError for fewer than one job."""
+    workers = _jobs(jobs)
+    return start(workers, scheduler, spec_hints(spec, workers))
+
+
+def _jobs(jobs: int | None) -> int:
+    workers = jobs or default_jobs()
+    if workers < 1:
+        msg = f"--jobs {jobs}: expected at least 1"
+        raise UsageError(msg)
+    return workers
+
+
 def run_sweep(
     sweep: Sweep,
     out: Path,
@@ -52,19 +88,18 @@ def run_sweep(
     on_row: Callable[[dict[str, Any]], None] | None = None,
     on_start: Callable[[int, int], None] | None = None,
     keep_ticks: bool = False,
+    workers: Workers | None = None,
 ) -> Outcome:
     """Run every run of ``sweep`` not yet in ``out`` (``resume``) and store each as it finishes.
 
     ``scheduler`` is a Dask address or ``local`` (a LocalCluster of ``jobs`` workers); else
     ``jobs`` local processes. ``on_start(pending, skipped)`` is called once before the first run,
     ``on_row`` with each stored row; ``keep_ticks`` keeps each run's per-tick table too. A run
-    interrupted by Ctrl-C in its worker is not stored (``--resume`` runs it again). Raises
-    UsageError for a folder of another sweep.
+    interrupted by Ctrl-C in its worker is not stored (``--resume`` runs it again). ``workers``
+    started by :func:`start_workers` are used (and left open), else this starts its own (and
+    closes them). Raises UsageError for a folder of another sweep.
     """
-    workers = jobs or default_jobs()
-    if workers < 1:
-        msg = f"--jobs {jobs}: expected at least 1"
-        raise UsageError(msg)
+    count = _jobs(jobs)
     store = Store(out)
     done = store.create(sweep.manifest, resume)
     tasks = pending_tasks(sweep, done)
@@ -86,13 +121,18 @@ def run_sweep(
         if on_row is not None:
             on_row(row)
 
+    own = None
     try:
-        if not tasks:
-            pass
-        elif scheduler:
-            run_dask(tasks, scheduler, workers, keep, tag=store.session)
-        else:
-            run_local(tasks, min(workers, len(tasks)), keep)
+        if tasks:
+            if workers is None:
+                firsts: dict[Any, Task] = {}
+                for t in tasks:
+                    firsts.setdefault(t.inputs_key, t)
+                count = count if scheduler else min(count, len(tasks))
+                workers = own = start(count, scheduler, _spread(list(firsts.values()), count))
+            workers.run(tasks, keep, tag=store.session)
     finally:
+        if own is not None:
+            own.close()
         store.merge()
     return Outcome(ran, failed, len(sweep.tasks) - len(tasks), time.perf_counter() - t0)

@@ -30,7 +30,14 @@ RUNS = "runs"
 LOG = "log.jsonl"
 TICK_TABLES = "ticks"
 #: Columns that measure time, not behaviour: they differ between two runs of one sweep.
-TIMING = ("compute_s", "plan_ms_mean", "plan_ms_p99", "costmap_ms_mean", "costmap_ms_p99")
+TIMING = (
+    "compute_s",
+    "prepare_s",
+    "plan_ms_mean",
+    "plan_ms_p99",
+    "costmap_ms_mean",
+    "costmap_ms_p99",
+)
 #: Columns that are not results (where a run happened): in the log, not in the results.
 _LOG_ONLY = ("worker",)
 
