@@ -1,26 +1,34 @@
 """Sweep throughput: configurations per second on 1 and 2 local workers, the cost of a run
-inside a sweep against its planning time, Dask LocalCluster against local processes, and peak
-memory per worker against the number of configurations.
+inside a sweep against its planning time, Dask LocalCluster against local processes, peak
+memory per worker against the number of configurations, and where a worker's start-up goes.
 
 A grid of ``dwa`` over sim_time x vx_samples on the shipped door recording (``--from``/``--to``
-span, default 2 to 5 s: about 60 ticks a run), through :func:`dwatune.sweep.run_sweep` as the
-CLI runs it (workers spawned afresh each sweep, so start-up is in the figures). Targets (issue
-13): scaling >= 1.8 on 2 cores; a run within 1.2x its planning time; Dask overhead < 10 %; flat
-memory. Every figure is the median of ``--repeat`` sweeps; per-run ratios give median, p90 and
-worst. Run::
+span, default 2 to 7 s: about 100 ticks, a second or more a run, as issue 13's Dask target
+asks), each sweep as the CLI runs it: workers started once the cheap checks pass (they start
+up while the recording is checked), the sweep planned, run and the workers closed, all in the
+wall time. Targets (issue 13): scaling >= 1.8 on 2 cores; a run within 1.2x its planning
+time; Dask overhead < 10 %; flat memory. Every figure is the median of ``--repeat`` sweeps;
+per-run figures give median, p90 and worst. Besides the whole sweep, the steady state (each
+worker's runs after its first, which carries the start-up) and the start-up itself (from the
+sweep's start to a worker's first row, less that run's own compute time) are printed apart,
+and the start-up's phases measured in one fresh worker process. All ratios are of figures
+measured in this process, so a loaded machine slows both sides. Run::
 
-    .venv/bin/python benchmarks/sweep.py [--repeat 3] [--from 2 --to 5]
+    .venv/bin/python benchmarks/sweep.py [--repeat 3] [--from 2 --to 7] [--sim 4 --vx 4]
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import logging
+import multiprocessing
 import os
 import resource
 import statistics
 import tempfile
 import time
+from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +36,7 @@ import numpy as np
 
 from dwatune.replay import ReplayOptions
 from dwatune.sweep import PlannerChoice, SweepSpec, plan_sweep, read_results, run_sweep
+from dwatune.sweep.session import start_workers
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "recordings" / "door_ridgeback.bag"
@@ -44,14 +53,60 @@ def spec(n_sim: int, n_vx: int, options: ReplayOptions) -> SweepSpec:
     )
 
 
-def timed(sweep_spec: SweepSpec, jobs: int, scheduler: str | None = None) -> tuple[float, Any]:
-    """Wall time of one whole sweep into a fresh folder, and its results."""
-    sweep = plan_sweep(sweep_spec)
-    with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        run_sweep(sweep, Path(tmp) / "s", jobs=jobs, scheduler=scheduler)
-        wall = time.perf_counter() - t0
-        return wall, read_results(Path(tmp) / "s")
+class Sweep:
+    """One whole sweep as the CLI runs it: its wall time, results and each row's finish time."""
+
+    def __init__(self, sweep_spec: SweepSpec, jobs: int, scheduler: str | None = None) -> None:
+        self.finished: list[tuple[float, str, int]] = []
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "s"
+            self.t0 = time.perf_counter()
+            started: list[Any] = []
+            try:
+                sweep = plan_sweep(
+                    sweep_spec,
+                    before_open=lambda: started.append(start_workers(sweep_spec, jobs, scheduler)),
+                )
+                run_sweep(sweep, out, jobs, scheduler, on_row=self._row, workers=started[0])
+            finally:
+                for workers in started:
+                    workers.close()
+            self.wall = time.perf_counter() - self.t0
+            self.results = read_results(out)
+
+    def _row(self, row: dict[str, Any]) -> None:
+        self.finished.append((time.perf_counter(), str(row["worker"]), int(row["config"])))
+
+    def per_worker(self) -> dict[str, list[tuple[float, int]]]:
+        """Each worker's rows in finishing order: (finish time since the start, config)."""
+        out: dict[str, list[tuple[float, int]]] = defaultdict(list)
+        for t, worker, config in self.finished:
+            out[worker].append((t - self.t0, config))
+        return out
+
+    def steady_rate(self) -> float:
+        """Configurations per second after each worker's first run (the sum of the workers'
+        rates from their first row to their last)."""
+        rate = 0.0
+        for rows in self.per_worker().values():
+            if len(rows) > 1:
+                rate += (len(rows) - 1) / (rows[-1][0] - rows[0][0])
+        return rate
+
+    def start_up(self) -> list[float]:
+        """Per worker: seconds from the sweep's start to its first row, less that run's own
+        compute time (what the worker spent starting, importing and preparing)."""
+        compute = dict(zip(self.results["config"], self.results["compute_s"], strict=True))
+        return [rows[0][0] - compute[rows[0][1]] for rows in self.per_worker().values()]
+
+    def ratios(self, steady: bool) -> list[float]:
+        """Each run's compute time over its planning time (``steady``: not workers' first)."""
+        firsts = {rows[0][1] for rows in self.per_worker().values()}
+        r = self.results
+        if steady:
+            r = r[~r["config"].isin(firsts)]
+        planning_s = r["plan_ms_mean"] * r["ticks"] / 1e3
+        return (r["compute_s"] / planning_s).tolist()
 
 
 def _peak_rss_mb() -> float:
@@ -69,11 +124,47 @@ def worker_memory(sweep_spec: SweepSpec) -> float:
         )
     client = Client(cluster)
     try:
-        timed(sweep_spec, 2, cluster.scheduler_address)
+        Sweep(sweep_spec, 2, cluster.scheduler_address)
         return max(client.run(_peak_rss_mb).values())
     finally:
         client.close()
         cluster.close()
+
+
+def _phases(t0: float, options: ReplayOptions, out: Any) -> None:
+    """In a fresh process: seconds of each start-up phase of a worker, sent to ``out``; the
+    first is from ``t0`` (the parent's spawn: perf_counter is the system's monotonic clock)
+    to here, the interpreter's start and the imports (this module imports the runner)."""
+    from dwatune.sweep import runner
+
+    t = [t0, time.perf_counter()]
+    task = plan_sweep(spec(1, 1, options)).tasks[0]
+    t.append(time.perf_counter())
+    runner.planner_class(task.planner)
+    t.append(time.perf_counter())
+    profile = runner.task_profile(task)
+    runner._prepared(task, profile)
+    t.append(time.perf_counter())
+    runner.warm(task)
+    t.append(time.perf_counter())
+    first = runner.run_one(task)
+    t.append(time.perf_counter())
+    second = runner.run_one(task)
+    t.append(time.perf_counter())
+    planning = first["plan_ms_mean"] * first["ticks"] / 1e3
+    out.send([b - a for a, b in itertools.pairwise(t)] + [planning, second["compute_s"]])
+
+
+def phases(options: ReplayOptions) -> list[float]:
+    """The start-up phases of one fresh spawned worker (:func:`_phases`), and its spawn."""
+    context = multiprocessing.get_context("spawn")
+    parent, child = context.Pipe()
+    t0 = time.perf_counter()
+    process = context.Process(target=_phases, args=(t0, options, child))
+    process.start()
+    got: list[float] = parent.recv()
+    process.join()
+    return [time.perf_counter() - t0, *got]
 
 
 def spread(values: list[float]) -> str:
@@ -85,41 +176,63 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--from", dest="start", type=float, default=2.0)
-    parser.add_argument("--to", dest="end", type=float, default=5.0)
+    parser.add_argument("--to", dest="end", type=float, default=7.0)
+    parser.add_argument("--sim", type=int, default=4, help="sim_time values of the grid")
+    parser.add_argument("--vx", type=int, default=4, help="vx_samples values of the grid")
     args = parser.parse_args()
     # distributed logs its workers' heartbeats failing as a cluster closes: not a result.
     logging.getLogger("distributed").setLevel(logging.CRITICAL)
     options = ReplayOptions(args.start, args.end)
-    grid = spec(2, 4, options)
+    grid = spec(args.sim, args.vx, options)
     n = len(plan_sweep(grid).tasks)
     print(f"grid: {n} configurations of dwa over door_ridgeback.bag {args.start:g}-{args.end:g} s")
     load = os.getloadavg()[0]
     print(f"load average at the start {load:.1f} on {os.cpu_count()} cores (shared machine)")
     # Warm the numba cache (compiled once per checkout, loaded by every worker afterwards).
-    timed(spec(1, 1, options), 1)
-    walls: dict[str, list[float]] = {"1 local": [], "2 local": [], "2 dask": []}
+    Sweep(spec(1, 1, options), 1)
+    p = phases(options)
+    print(
+        f"a worker's start-up, one fresh process: spawn to the end {p[0]:.2f} s, spawn and "
+        f"imports {p[1]:.2f}, checking the sweep (parent's work) {p[2]:.2f}, planner load "
+        f"{p[3]:.2f}, open + prepare the recording {p[4]:.2f}, kernels warmed {p[5]:.2f}, "
+        f"first run {p[6]:.2f} (planning {p[8]:.2f}), second run {p[7]:.2f} (compute {p[9]:.2f})"
+    )
+    cases = (("1 local", 1, None), ("2 local", 2, None), ("2 dask", 2, "local"))
+    walls: dict[str, list[float]] = {k: [] for k, _, _ in cases}
+    steady: dict[str, list[float]] = {k: [] for k in walls}
+    starts: dict[str, list[float]] = {k: [] for k in walls}
     runs: dict[str, list[float]] = {k: [] for k in walls}
     ratios: list[float] = []
+    steady_ratios: list[float] = []
     for _ in range(args.repeat):
-        for name, jobs, scheduler in (
-            ("1 local", 1, None),
-            ("2 local", 2, None),
-            ("2 dask", 2, "local"),
-        ):
-            wall, results = timed(grid, jobs, scheduler)
-            walls[name].append(wall)
-            runs[name] += results["compute_s"].tolist()
+        for name, jobs, scheduler in cases:
+            s = Sweep(grid, jobs, scheduler)
+            walls[name].append(s.wall)
+            steady[name].append(s.steady_rate())
+            starts[name] += s.start_up()
+            runs[name] += s.results["compute_s"].tolist()
             if name == "1 local":
-                planning_s = results["plan_ms_mean"] * results["ticks"] / 1e3
-                ratios += (results["compute_s"] / planning_s).tolist()
+                ratios += s.ratios(steady=False)
+                steady_ratios += s.ratios(steady=True)
     rate = {k: n / statistics.median(v) for k, v in walls.items()}
+    flow = {k: statistics.median(v) for k, v in steady.items()}
     for k, v in walls.items():
         print(f"{k:8s}: {rate[k]:.3f} configurations/s (sweep wall {spread(v)} s)")
+        print(f"          steady state {flow[k]:.3f} configurations/s (after each worker's first)")
+        print(f"          start-up per worker {spread(starts[k])} s")
         print(f"          one run's compute_s: {spread(runs[k])} s")
-    print(f"scaling 2 vs 1 local workers: {rate['2 local'] / rate['1 local']:.2f} (target >= 1.8)")
+    print(
+        f"scaling 2 vs 1 local workers: {rate['2 local'] / rate['1 local']:.2f} whole sweep, "
+        f"{flow['2 local'] / flow['1 local']:.2f} steady state (target >= 1.8)"
+    )
     overhead = statistics.median(walls["2 dask"]) / statistics.median(walls["2 local"]) - 1.0
-    print(f"Dask LocalCluster vs local processes: {100 * overhead:+.1f} % wall (target < 10 %)")
+    steady_overhead = flow["2 local"] / flow["2 dask"] - 1.0
+    print(
+        f"Dask LocalCluster vs local processes: {100 * overhead:+.1f} % wall, "
+        f"{100 * steady_overhead:+.1f} % steady state (target < 10 %)"
+    )
     print(f"run inside a sweep / its planning time: {spread(ratios)} (target <= 1.2)")
+    print(f"  the same after each worker's first run: {spread(steady_ratios)}")
     for grid_size in ((1, 4), (4, 4)):
         sub = spec(*grid_size, options)
         count = len(plan_sweep(sub).tasks)

@@ -11,7 +11,6 @@ import threading
 import time
 from pathlib import Path
 
-import dask
 import numpy as np
 import pandas as pd
 import pytest
@@ -22,6 +21,7 @@ from dwatune.cli.app import app
 from dwatune.plots.sweep import heatmap_table, plot_sweep
 from dwatune.replay import ReplayOptions
 from dwatune.sweep import PlannerChoice, SweepSpec, plan_sweep, read_log, read_results, run_sweep
+from dwatune.sweep.executors import DaskWorkers
 from dwatune.sweep.store import RESULTS, RUNS, TIMING, read_ticks
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,8 +30,9 @@ MCAP = ROOT / "recordings" / "door_ridgeback.mcap"
 PROFILE = ROOT / "profiles" / "ridgeback_dwa.yaml"
 SIM, VX = "DWAPlannerROS.sim_time", "DWAPlannerROS.vx_samples"
 GRID = (f"{SIM}=1.0:2.0:0.5", f"{VX}=3,6,10")
-# One second of the drive (about 20 ticks) keeps every run short.
-SPAN = ("--from", "2", "--to", "3")
+# Half a second of the drive (11 ticks) keeps every run short.
+SPAN = ("--from", "2", "--to", "2.5")
+OPTIONS = ReplayOptions(2.0, 2.5)
 
 runner = CliRunner()
 
@@ -52,6 +53,16 @@ def behaviour(table: pd.DataFrame) -> pd.DataFrame:
 
 
 @pytest.fixture(scope="module")
+def dask_workers():
+    """One real Dask LocalCluster of two single-threaded worker processes for the module, as
+    ``--scheduler local`` starts it; the tests reach it by its address."""
+    workers = DaskWorkers("local", 2)
+    workers.ready()
+    yield workers
+    workers.close()
+
+
+@pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory):
     """The 3 x 3 grid over two recordings on two local processes, through the CLI."""
     out = tmp_path_factory.mktemp("sweep") / "local"
@@ -60,7 +71,9 @@ def local_sweep(tmp_path_factory):
     return out, result.stdout
 
 
-def test_local_processes_and_a_dask_local_cluster_give_the_same_results(local_sweep, tmp_path):
+def test_local_processes_and_a_dask_local_cluster_give_the_same_results(
+    local_sweep, dask_workers, tmp_path
+):
     out, text = local_sweep
     local = pd.read_parquet(out / RESULTS)
     assert len(local) == 18
@@ -72,12 +85,13 @@ def test_local_processes_and_a_dask_local_cluster_give_the_same_results(local_sw
         assert column in local
     for column in ("agreement_vx_rmse", "agreement_omega_pearson", "plan_ms_p99", "compute_s"):
         assert column in local
-    assert (local["ticks"] > 10).all()
+    assert (local["ticks"] > 5).all()
     assert "best configurations" in text
     assert "sensitivity" in text
     assert "Pareto front" in text
     dask_out = tmp_path / "dask"
-    result = cli("sweep", *sweep_args(dask_out, extra=("--scheduler", "local", "--jobs", "2")))
+    address = dask_workers.cluster.scheduler_address
+    result = cli("sweep", *sweep_args(dask_out, extra=("--scheduler", address, "--jobs", "2")))
     assert result.exit_code == 0, result.output
     assert "best configurations" in result.stdout
     assert "sensitivity" in result.stdout
@@ -134,40 +148,29 @@ def test_a_killed_sweep_keeps_its_rows_and_resume_runs_nothing_twice(local_sweep
     assert len(read_log(out)) == len(log)
 
 
-def test_a_killed_dask_worker_costs_only_its_unfinished_runs(local_sweep, tmp_path):
-    from distributed import Client, LocalCluster
-
+def test_a_killed_dask_worker_costs_only_its_unfinished_runs(local_sweep, dask_workers, tmp_path):
     spec = SweepSpec(
-        (PlannerChoice("dwa", (str(PROFILE),)),),
-        ((str(BAG),),),
-        GRID,
-        options=ReplayOptions(2.0, 3.0),
+        (PlannerChoice("dwa", (str(PROFILE),)),), ((str(BAG),),), GRID, options=OPTIONS
     )
     sweep = plan_sweep(spec)
     out = tmp_path / "dask-kill"
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
-        cluster = LocalCluster(
-            n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=50
-        )
-    client = Client(cluster)
+    client = dask_workers.client
     killed = []
 
     def kill_one_worker():
         while len(_parts(out)) < 2:
-            time.sleep(0.05)
+            time.sleep(0.02)
         pids = client.run(os.getpid)
         pid = next(iter(pids.values()))
         os.kill(pid, signal.SIGKILL)
         killed.append(pid)
 
     killer = threading.Thread(target=kill_one_worker, daemon=True)
-    try:
-        killer.start()
-        outcome = run_sweep(sweep, out, jobs=2, scheduler=cluster.scheduler_address)
-        killer.join(timeout=60)
-    finally:
-        client.close()
-        cluster.close()
+    killer.start()
+    # Through the scheduler's address, as --scheduler tcp://... runs (its nanny restarts the
+    # killed worker).
+    outcome = run_sweep(sweep, out, jobs=2, scheduler=dask_workers.cluster.scheduler_address)
+    killer.join(timeout=60)
     assert killed
     assert outcome.ran == 9
     assert outcome.failed == 0
@@ -293,14 +296,12 @@ def test_a_sweep_from_a_file_with_random_draws(tmp_path):
 
 
 def test_a_killed_local_worker_costs_only_the_runs_in_flight(tmp_path):
-    import multiprocessing
-
     spec = SweepSpec(
         (PlannerChoice("tests.plugins.failing:FailingPlanner"),),
         ((str(BAG),),),
-        ("FailingPlannerROS.fail_at=100:111:1",),
+        ("FailingPlannerROS.fail_at=100:107:1",),
         sets=("FailingPlannerROS.how=error",),
-        options=ReplayOptions(2.0, 3.0),
+        options=OPTIONS,
     )
     sweep = plan_sweep(spec)
     out = tmp_path / "local-kill"
@@ -309,21 +310,22 @@ def test_a_killed_local_worker_costs_only_the_runs_in_flight(tmp_path):
     def kill_one_worker():
         while len(_parts(out)) < 2:
             time.sleep(0.01)
-        workers = multiprocessing.active_children()
-        os.kill(workers[0].pid, signal.SIGKILL)
-        killed.append(workers[0].pid)
+        # A worker of this sweep (the log names it), likely busy with its next run.
+        pid = int(read_log(out)[0]["worker"].rsplit(":", 1)[1])
+        os.kill(pid, signal.SIGKILL)
+        killed.append(pid)
 
     killer = threading.Thread(target=kill_one_worker, daemon=True)
     killer.start()
     outcome = run_sweep(sweep, out, jobs=2)
     killer.join(timeout=60)
     assert killed
-    assert outcome.ran == 12
+    assert outcome.ran == 8
     assert outcome.failed == 0
     log = read_log(out)
     assert sorted(line["run"] for line in log) == sorted(t.run_id for t in sweep.tasks)
-    assert len(read_results(out)) == 12
-    # A fresh pool (two new worker processes) ran what was left.
+    assert len(read_results(out)) == 8
+    # A fresh worker took the killed one's place and ran what was left.
     workers = {line["worker"] for line in log}
     assert len(workers) >= 3
 
@@ -338,7 +340,8 @@ def test_a_run_in_a_sweep_gives_the_replay_s_own_summary():
         (PlannerChoice("dwa", (str(PROFILE),)),),
         ((str(BAG),), (str(MCAP),)),
         (f"{SIM}=1.0,2.0", f"{VX}=3,10"),
-        options=ReplayOptions(2.0, 3.0),
+        zip=True,
+        options=OPTIONS,
     )
     for task in plan_sweep(spec).tasks:
         row = run_one(task)

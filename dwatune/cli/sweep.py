@@ -193,15 +193,18 @@ def command(
         spec = _spec(
             config, recordings or [], planner or [], profile or [], set_ or [], grid or [], given
         )
-        # Started first: the workers start up (and prepare the recordings) while the sweep is
-        # checked; a sweep that fails its checks stops them unused.
-        workers = start_workers(spec, jobs, scheduler)
+        # Started once the cheap checks passed: the workers start up (and prepare the
+        # recordings) while the recordings are checked.
+        started: list[Workers] = []
         try:
-            sweep = plan_sweep(spec)
+            sweep = plan_sweep(
+                spec, before_open=lambda: started.append(start_workers(spec, jobs, scheduler))
+            )
             parse_objective(spec.objective, _metric_names(sweep))
-            _run(sweep, out, jobs, scheduler, resume, keep_ticks, workers)
+            _run(sweep, out, jobs, scheduler, resume, keep_ticks, started[0])
         finally:
-            workers.close()
+            for workers in started:
+                workers.close()
         _print_report(out, top)
 
 

@@ -9,12 +9,16 @@ From Python::
                      ("DWAPlannerROS.sim_time=1.0:2.0:0.5",))
     run_sweep(plan_sweep(spec), Path("sweep"), jobs=2)
     read_results(Path("sweep"))   # one row per (configuration, recording)
+
+As the CLI does, the workers can be started before the sweep is checked, so that their
+start-up overlaps the checking (``start_workers(spec, jobs=2)``, then
+``run_sweep(..., workers=workers)`` and ``workers.close()``).
 """
 
 from __future__ import annotations
 
 from dwatune.sweep.plan import PlannerChoice, Sweep, SweepSpec, plan_sweep
-from dwatune.sweep.session import Outcome, run_sweep
+from dwatune.sweep.session import Outcome, run_sweep, start_workers
 from dwatune.sweep.store import read_log, read_manifest, read_results, read_ticks
 
 __all__ = [
@@ -28,4 +32,5 @@ __all__ = [
     "read_results",
     "read_ticks",
     "run_sweep",
+    "start_workers",
 ]

@@ -124,8 +124,11 @@ class LocalWorkers:
     def _bury(self, wid: int) -> int:
         """Forget dead worker ``wid``; a fresh one takes its place (its id returned)."""
         process, conn = self._workers.pop(wid)
-        process.join()
         conn.close()
+        process.join(timeout=1)
+        if process.is_alive():  # alive with a broken pipe: of no use
+            process.terminate()
+            process.join()
         return self._spawn()
 
     def _spawn(self) -> int:
@@ -187,21 +190,16 @@ class LocalWorkers:
                 feed(wid)
 
     def close(self) -> None:
-        """Stop every worker: closing its pipe ends an idle one; one still busy (the sweep
-        failed its checks, or was interrupted) is terminated."""
+        """Stop every worker: closing its pipe ends an idle one at once; one still busy (the
+        sweep failed its checks, or was interrupted) is terminated."""
         for _, conn in self._workers.values():
             conn.close()
         for process, _ in self._workers.values():
-            process.join(timeout=1)
+            process.join(timeout=0.2)
             if process.is_alive():
                 process.terminate()
                 process.join()
         self._workers.clear()
-
-
-def _import_runner() -> None:
-    """Run on each Dask worker at start: the imports a run needs."""
-    import dwatune.sweep.runner  # noqa: F401
 
 
 class DaskWorkers:
@@ -246,7 +244,7 @@ class DaskWorkers:
                 self.client = Client(self.cluster)  # type: ignore[no-untyped-call]
             else:
                 self.client = Client(self.scheduler, timeout="10s")  # type: ignore[no-untyped-call]
-            self.client.run(_import_runner, wait=False)
+            # Unpickling warm() imports the runner on each worker.
             self._warm()
         except BaseException as err:  # reported in the calling thread by ready()
             self._error = err

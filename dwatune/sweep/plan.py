@@ -13,7 +13,7 @@ import difflib
 import hashlib
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -165,9 +165,15 @@ def _check_value(key: str, value: Any, entry: Any) -> None:
         raise UsageError(msg)
 
 
-def plan_sweep(spec: SweepSpec, argv: Sequence[str] | None = None) -> Sweep:
+def plan_sweep(
+    spec: SweepSpec,
+    argv: Sequence[str] | None = None,
+    before_open: Callable[[], None] | None = None,
+) -> Sweep:
     """Check ``spec`` and expand it into runs. Raises a DwatuneError (one line) for any of the
-    mistakes in this module's docstring, before anything runs."""
+    mistakes in this module's docstring, before anything runs. ``before_open`` is called once
+    the cheap checks passed, before the recordings are opened (the CLI starts the workers
+    then, so that they start up while the recordings are checked)."""
     from dwatune.planners.base import load_planner
     from dwatune.profiles import resolve_profile
 
@@ -210,6 +216,8 @@ def plan_sweep(spec: SweepSpec, argv: Sequence[str] | None = None) -> Sweep:
             runs.append((len(configs), p, sets, values, profile))
             configs.append({"config": len(configs), "planner": p.name, **values})
     # Opened last: the checks above are cheap, opening a recording is not.
+    if before_open is not None:
+        before_open()
     recordings = _unique([_open(paths, spec) for paths in spec.recordings])
     tasks = [
         Task(
