@@ -79,10 +79,13 @@ class Assigner:
         return self.left[key].popleft()
 
 
-def _worker_main(conn: Connection) -> None:
+def _worker_main(conn: Connection, inherited: Sequence[Connection] = ()) -> None:
     """A local worker: import the runner at once, then run what the parent sends until it
     closes the pipe. ``("warm", task)`` prepares a run's inputs, ``("run", task)`` sends back
-    its row."""
+    its row. ``inherited`` are the parent's ends of the workers' pipes a forked worker holds
+    copies of: closed, so that the parent's closing (or death) ends every worker."""
+    for other in inherited:
+        other.close()
     try:
         from dwatune.sweep import runner
 
@@ -96,13 +99,22 @@ def _worker_main(conn: Connection) -> None:
         return  # the parent is gone, or the user pressed Ctrl-C
 
 
+def _start_method() -> str:
+    """``fork`` where it exists and this process runs no other thread (a forked worker starts
+    with the modules imported here, and no other thread can hold a lock it inherits), else
+    ``spawn`` (a fresh interpreter that imports what it needs)."""
+    if threading.active_count() == 1 and "fork" in multiprocessing.get_all_start_methods():
+        return "fork"
+    return "spawn"
+
+
 class LocalWorkers:
-    """``jobs`` spawned worker processes, started at once, worker i preparing ``hints[i]``'s
-    inputs first; each has one run at a time, so that a run in flight is a run being computed
-    and a killed worker loses only its own."""
+    """``jobs`` worker processes, started at once (:func:`_start_method`), worker i preparing
+    ``hints[i]``'s inputs first; each has one run at a time, so that a run in flight is a run
+    being computed and a killed worker loses only its own."""
 
     def __init__(self, jobs: int, hints: Sequence[Task] = ()) -> None:
-        self._context = multiprocessing.get_context("spawn")
+        self._context: Any = multiprocessing.get_context(_start_method())
         self._workers: dict[int, tuple[Any, Connection]] = {}
         self._serial = 0
         self._hints: dict[int, Task] = {}
@@ -133,7 +145,10 @@ class LocalWorkers:
 
     def _spawn(self) -> int:
         parent, child = self._context.Pipe()
-        process = self._context.Process(target=_worker_main, args=(child,), daemon=True)
+        inherited = []
+        if self._context.get_start_method() == "fork":
+            inherited = [parent, *(conn for _, conn in self._workers.values())]
+        process = self._context.Process(target=_worker_main, args=(child, inherited), daemon=True)
         process.start()
         child.close()
         self._serial += 1
