@@ -71,38 +71,6 @@ def local_sweep(tmp_path_factory):
     return out, result.stdout
 
 
-def test_local_processes_and_a_dask_local_cluster_give_the_same_results(
-    local_sweep, dask_workers, tmp_path
-):
-    out, text = local_sweep
-    local = pd.read_parquet(out / RESULTS)
-    assert len(local) == 18
-    assert set(local["status"]) == {"ok"}
-    assert sorted(local[SIM].unique()) == [1.0, 1.5, 2.0]
-    assert sorted(local[VX].unique()) == [3, 6, 10]
-    assert set(local["recording"]) == {"door_ridgeback.bag", "door_ridgeback.mcap"}
-    for column in ("ticks", "predicted_collisions", "no_valid_share", "min_clearance_m"):
-        assert column in local
-    for column in ("agreement_vx_rmse", "agreement_omega_pearson", "plan_ms_p99", "compute_s"):
-        assert column in local
-    assert (local["ticks"] > 5).all()
-    assert "best configurations" in text
-    assert "sensitivity" in text
-    assert "Pareto front" in text
-    dask_out = tmp_path / "dask"
-    address = dask_workers.cluster.scheduler_address
-    result = cli("sweep", *sweep_args(dask_out, extra=("--scheduler", address, "--jobs", "2")))
-    assert result.exit_code == 0, result.output
-    assert "best configurations" in result.stdout
-    assert "sensitivity" in result.stdout
-    remote = pd.read_parquet(dask_out / RESULTS)
-    pd.testing.assert_frame_equal(behaviour(local), behaviour(remote))
-    # The same folder read again from its files alone.
-    again = cli("sweep-report", out)
-    assert again.exit_code == 0, again.output
-    assert "best configurations" in again.stdout
-
-
 def _parts(out: Path) -> set[str]:
     return {p.stem for p in (out / RUNS).glob("*.json")}
 
@@ -146,39 +114,6 @@ def test_a_killed_sweep_keeps_its_rows_and_resume_runs_nothing_twice(local_sweep
     # Resuming a finished sweep runs nothing.
     assert cli("sweep", *args, "--resume").exit_code == 0
     assert len(read_log(out)) == len(log)
-
-
-def test_a_killed_dask_worker_costs_only_its_unfinished_runs(local_sweep, dask_workers, tmp_path):
-    spec = SweepSpec(
-        (PlannerChoice("dwa", (str(PROFILE),)),), ((str(BAG),),), GRID, options=OPTIONS
-    )
-    sweep = plan_sweep(spec)
-    out = tmp_path / "dask-kill"
-    client = dask_workers.client
-    killed = []
-
-    def kill_one_worker():
-        while len(_parts(out)) < 2:
-            time.sleep(0.02)
-        pids = client.run(os.getpid)
-        pid = next(iter(pids.values()))
-        os.kill(pid, signal.SIGKILL)
-        killed.append(pid)
-
-    killer = threading.Thread(target=kill_one_worker, daemon=True)
-    killer.start()
-    # Through the scheduler's address, as --scheduler tcp://... runs (its nanny restarts the
-    # killed worker).
-    outcome = run_sweep(sweep, out, jobs=2, scheduler=dask_workers.cluster.scheduler_address)
-    killer.join(timeout=60)
-    assert killed
-    assert outcome.ran == 9
-    assert outcome.failed == 0
-    log = read_log(out)
-    assert sorted(line["run"] for line in log) == sorted(t.run_id for t in sweep.tasks)
-    reference = pd.read_parquet(local_sweep[0] / RESULTS)
-    reference = reference[reference["recording"] == "door_ridgeback.bag"]
-    pd.testing.assert_frame_equal(behaviour(read_results(out)), behaviour(reference))
 
 
 def test_failing_configurations_are_error_rows_and_the_sweep_goes_on(tmp_path):
@@ -351,3 +286,72 @@ def test_a_run_in_a_sweep_gives_the_replay_s_own_summary():
         ).summary
         expected = {k: v for k, v in flatten(summary).items() if k not in TIMING}
         assert {k: row[k] for k in expected} == expected
+
+
+# The Dask tests last: the module's LocalCluster runs threads in this process, and local
+# workers are forked only from a process without threads (spawned otherwise, which is slower).
+
+
+def test_local_processes_and_a_dask_local_cluster_give_the_same_results(
+    local_sweep, dask_workers, tmp_path
+):
+    out, text = local_sweep
+    local = pd.read_parquet(out / RESULTS)
+    assert len(local) == 18
+    assert set(local["status"]) == {"ok"}
+    assert sorted(local[SIM].unique()) == [1.0, 1.5, 2.0]
+    assert sorted(local[VX].unique()) == [3, 6, 10]
+    assert set(local["recording"]) == {"door_ridgeback.bag", "door_ridgeback.mcap"}
+    for column in ("ticks", "predicted_collisions", "no_valid_share", "min_clearance_m"):
+        assert column in local
+    for column in ("agreement_vx_rmse", "agreement_omega_pearson", "plan_ms_p99", "compute_s"):
+        assert column in local
+    assert (local["ticks"] > 5).all()
+    assert "best configurations" in text
+    assert "sensitivity" in text
+    assert "Pareto front" in text
+    dask_out = tmp_path / "dask"
+    address = dask_workers.cluster.scheduler_address
+    result = cli("sweep", *sweep_args(dask_out, extra=("--scheduler", address, "--jobs", "2")))
+    assert result.exit_code == 0, result.output
+    assert "best configurations" in result.stdout
+    assert "sensitivity" in result.stdout
+    remote = pd.read_parquet(dask_out / RESULTS)
+    pd.testing.assert_frame_equal(behaviour(local), behaviour(remote))
+    # The same folder read again from its files alone.
+    again = cli("sweep-report", out)
+    assert again.exit_code == 0, again.output
+    assert "best configurations" in again.stdout
+
+
+def test_a_killed_dask_worker_costs_only_its_unfinished_runs(local_sweep, dask_workers, tmp_path):
+    spec = SweepSpec(
+        (PlannerChoice("dwa", (str(PROFILE),)),), ((str(BAG),),), GRID, options=OPTIONS
+    )
+    sweep = plan_sweep(spec)
+    out = tmp_path / "dask-kill"
+    client = dask_workers.client
+    killed = []
+
+    def kill_one_worker():
+        while len(_parts(out)) < 2:
+            time.sleep(0.02)
+        pids = client.run(os.getpid)
+        pid = next(iter(pids.values()))
+        os.kill(pid, signal.SIGKILL)
+        killed.append(pid)
+
+    killer = threading.Thread(target=kill_one_worker, daemon=True)
+    killer.start()
+    # Through the scheduler's address, as --scheduler tcp://... runs (its nanny restarts the
+    # killed worker).
+    outcome = run_sweep(sweep, out, jobs=2, scheduler=dask_workers.cluster.scheduler_address)
+    killer.join(timeout=60)
+    assert killed
+    assert outcome.ran == 9
+    assert outcome.failed == 0
+    log = read_log(out)
+    assert sorted(line["run"] for line in log) == sorted(t.run_id for t in sweep.tasks)
+    reference = pd.read_parquet(local_sweep[0] / RESULTS)
+    reference = reference[reference["recording"] == "door_ridgeback.bag"]
+    pd.testing.assert_frame_equal(behaviour(read_results(out)), behaviour(reference))
