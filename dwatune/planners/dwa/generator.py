@@ -107,17 +107,22 @@ def speed_status(params: DWAParams, samples: F32) -> NDArray[np.int8]:
     return status
 
 
-def step_counts(params: DWAParams, samples: F32) -> I64:
-    """Return N per sample: ceil(max(|v| T / sim_granularity, |w| T / angular_sim_granularity)).
-
-    DWA discretises by distance, not time; N = 0 (the zero sample) means no trajectory.
-    """
+def check_granularity(params: DWAParams) -> None:
+    """Raise PlannerError unless both step granularities are positive."""
     if not (params.sim_granularity > 0.0 and params.angular_sim_granularity > 0.0):
         msg = (
             f"sim_granularity ({params.sim_granularity}) and angular_sim_granularity "
             f"({params.angular_sim_granularity}) must be positive"
         )
         raise PlannerError(msg)
+
+
+def step_counts(params: DWAParams, samples: F32) -> I64:
+    """Return N per sample: ceil(max(|v| T / sim_granularity, |w| T / angular_sim_granularity)).
+
+    DWA discretises by distance, not time; N = 0 (the zero sample) means no trajectory.
+    """
+    check_granularity(params)
     s = samples.astype(np.float64)
     dist = np.hypot(s[:, 0], s[:, 1]) * params.sim_time
     angle = np.abs(s[:, 2]) * params.sim_time
@@ -167,12 +172,14 @@ def _rollout_kernel(
 ) -> None:
     # The headings (and their sines and cosines) depend only on the sample's w and its step
     # count: samples sharing both copy them from the first one instead of recomputing them.
+    # The lateral terms are only computed for samples whose vy may be non-zero.
     half_pi = 0.5 * math.pi
     cap = 16
     while cap < 2 * samples.shape[0]:
         cap *= 2
     keys = np.full(cap, -1, dtype=np.int64)
     sources = np.empty(cap, dtype=np.int64)
+    with_lateral = np.zeros(cap, dtype=np.bool_)
     for i in range(samples.shape[0]):
         n = steps[i]
         start = offsets[i]
@@ -192,29 +199,38 @@ def _rollout_kernel(
             vw = _ramp_kernel(sw, np.float64(vel[2]), aw, dt)
         else:
             vx, vy, vw = sx, sy, sw
+        # vy stays 0 from a zero sample (ramped from a zero velocity, or constant)
+        lateral_needed = not (sy == 0.0 and (not ramp or np.float64(vel[1]) == 0.0))
         commands[i, 0], commands[i, 1], commands[i, 2] = vx, vy, vw
         slot = _heading_slot_kernel(keys, (n << 32) | np.int64(w_bits[i]))
         src = sources[slot] if keys[slot] >= 0 else -1
         if src < 0:
             keys[slot] = (n << 32) | np.int64(w_bits[i])
             sources[slot] = start
+            with_lateral[slot] = lateral_needed
+        copy_lateral = src >= 0 and with_lateral[slot]
         x, y, th = np.float64(pos[0]), np.float64(pos[1]), np.float64(pos[2])
+        lc = ls = 0.0
         for k in range(n):
             if src < 0:
                 c, s = math.cos(th), math.sin(th)
-                # the lateral term uses cos/sin(pi/2 + th) as the original, not -sin/cos(th)
-                lc, ls = math.cos(half_pi + th), math.sin(half_pi + th)
-                lateral[start + k, 0] = lc
-                lateral[start + k, 1] = ls
                 trig[start + k, 0] = c
                 trig[start + k, 1] = s
                 poses[start + k, 2] = th
             else:
                 c, s = trig[src + k, 0], trig[src + k, 1]
-                lc, ls = lateral[src + k, 0], lateral[src + k, 1]
                 trig[start + k, 0] = c
                 trig[start + k, 1] = s
-                poses[start + k, 2] = poses[src + k, 2]
+                th = poses[src + k, 2]
+                poses[start + k, 2] = th
+            if copy_lateral:
+                lc, ls = lateral[src + k, 0], lateral[src + k, 1]
+            elif lateral_needed:
+                # the lateral term uses cos/sin(pi/2 + th) as the original, not -sin/cos(th)
+                lc, ls = math.cos(half_pi + th), math.sin(half_pi + th)
+                if src < 0:
+                    lateral[start + k, 0] = lc
+                    lateral[start + k, 1] = ls
             poses[start + k, 0] = x
             poses[start + k, 1] = y
             if ramp:

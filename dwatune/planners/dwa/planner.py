@@ -20,7 +20,7 @@ the goal).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from time import perf_counter
 from typing import Any, ClassVar
 
@@ -28,8 +28,11 @@ import numpy as np
 
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.description import WindowDescription
+from dwatune.planners.dwa import fused as fast
 from dwatune.planners.dwa import generator as gen
 from dwatune.planners.dwa.critics import DWA_CRITICS, Batch, CriticFactory, Tick
+from dwatune.planners.dwa.critics.map_grid_critics import MapGridCritic
+from dwatune.planners.dwa.critics.oscillation import ONLY_FLAGS
 from dwatune.planners.dwa.describe import dwa_description
 from dwatune.planners.dwa.goal import StopRotateState, goal_reached, position_reached, stop_rotate
 from dwatune.planners.dwa.params import DWAParams
@@ -66,7 +69,9 @@ class DWAPlanner:
     totals are complete for every scored sample, where the original stops summing once a
     sample is already worse than the best (that never changes the choice); terms of critics
     after the one that rejected a sample, or of critics with scale 0, are NaN. ``critics``
-    are the critic factories in scoring order (names unique).
+    are the critic factories in scoring order (names unique). With the built-in list
+    (:data:`DWA_CRITICS`) the sampling runs in fused kernels (:mod:`.fused`), unless
+    ``fused`` is False; results are the same either way.
     """
 
     name: ClassVar[str] = "dwa"
@@ -77,6 +82,7 @@ class DWAPlanner:
         config: PlannerConfig[DWAParams],
         keep_rollouts: bool = False,
         critics: Sequence[CriticFactory] = DWA_CRITICS,
+        fused: bool = True,
     ) -> None:
         self.config = config
         self.keep_rollouts = keep_rollouts
@@ -87,12 +93,15 @@ class DWAPlanner:
             msg = f"critic names must be unique and none of {_STATE_KEYS}, got {names}"
             raise ValueError(msg)
         self.term_names = tuple(names)
+        # the built-in list as it is takes the fused kernels (:mod:`.fused`), any other the list
+        self._fused = fused and tuple(critics) == DWA_CRITICS
         self._reasons = Reasons(self.critics)
         self._goal = StopRotateState()
         self._plan_key: str | None = None
         self._pruned = 0
         self._global_plan: F64 | None = None
         self._align_targets: F64 | None = None
+        self._buffers = fast.Buffers()
 
     # -- state -------------------------------------------------------------------------------
 
@@ -198,8 +207,54 @@ class DWAPlanner:
     def _find_best_path(
         self, inp: PlannerInput, tick: Tick, scales: tuple[float, ...], start: float
     ) -> Decision:
-        p = self.config.params
         t0 = perf_counter()
+        if self._fused:
+            flags = self.critics[0].flags  # type: ignore[attr-defined]
+            cycle = fast.find_best_path(
+                self.config.params, tick.costmap, tick.footprint, tick, self.config.sim_period,
+                scales, tuple(flags[k] for k in ONLY_FLAGS), self._buffers,
+            )  # fmt: skip
+            for critic in self.critics:
+                if isinstance(critic, MapGridCritic):
+                    critic.grids = cycle.grids
+            velocities = (cycle.vx, cycle.vy, cycle.omega)
+            scored, best, commands = cycle.scored, cycle.best, cycle.commands
+            rollout = cycle.rollout
+            t1 = t2 = perf_counter()  # one kernel call: prepared, rolled out and scored
+        else:
+            samples, scored, rolled, t1, t2 = self._score_general(tick, scales)
+            best, commands, rollout = scored.best(), rolled.commands, rolled.of
+            s = samples.astype(np.float64)
+            velocities = (s[:, 0].copy(), s[:, 1].copy(), s[:, 2].copy())
+        if best >= 0:
+            for critic in self.critics:
+                critic.debrief(tick, commands[best])
+        t3 = perf_counter()
+        sample_set = self._sample_set(velocities, scored, scales, best, rollout, "window")
+        timings = {"prepare": t1 - t0, "rollout": t2 - t1, "critics": t3 - t2}
+        if self._fused:
+            timings = {"kernel": t1 - t0, "debrief": t3 - t2}
+        timings["total"] = perf_counter() - start
+        if best < 0:
+            return Decision(
+                ZERO.copy(),
+                DecisionStatus.NO_VALID_TRAJECTORY,
+                "sampling",
+                samples=sample_set,
+                timings=timings,
+            )
+        c = commands[best]
+        command = np.array([float(c[0]), float(c[1]), gen.quaternion_yaw(float(c[2]))])
+        cost = float(scored.total[best])
+        return Decision(
+            command, DecisionStatus.OK, "sampling", cost, samples=sample_set, timings=timings
+        )
+
+    def _score_general(
+        self, tick: Tick, scales: tuple[float, ...]
+    ) -> tuple[gen.F32, Scored, gen.Rollouts, float, float]:
+        """findBestPath through the critic list: prepare, generate, roll out, score_samples."""
+        p = self.config.params
         for critic in self.critics:
             critic.prepare(tick)
         t1 = perf_counter()
@@ -213,28 +268,7 @@ class DWAPlanner:
         rolled = gen.rollouts(p, pos, vel, samples, steps, status == SampleStatus.KEPT)
         t2 = perf_counter()
         scored = score_samples(self.critics, scales, self._reasons, Batch(tick, rolled), status)
-        best = scored.best()
-        if best >= 0:
-            for critic in self.critics:
-                critic.debrief(tick, rolled.commands[best])
-        t3 = perf_counter()
-        sample_set = self._sample_set(samples, scored, scales, best, rolled, "window")
-        timings = {"prepare": t1 - t0, "rollout": t2 - t1, "critics": t3 - t2}
-        timings["total"] = perf_counter() - start
-        if best < 0:
-            return Decision(
-                ZERO.copy(),
-                DecisionStatus.NO_VALID_TRAJECTORY,
-                "sampling",
-                samples=sample_set,
-                timings=timings,
-            )
-        c = rolled.commands[best]
-        command = np.array([float(c[0]), float(c[1]), gen.quaternion_yaw(float(c[2]))])
-        cost = float(scored.total[best])
-        return Decision(
-            command, DecisionStatus.OK, "sampling", cost, samples=sample_set, timings=timings
-        )
+        return samples, scored, rolled, t1, t2
 
     def _check(
         self, tick: Tick, scales: tuple[float, ...], sample: tuple[float, float, float]
@@ -285,9 +319,10 @@ class DWAPlanner:
         cost = float("nan")
         if checks:
             sample, scored = checks[-1]
-            samples = gen.as_f32([sample]).reshape(1, 3)
+            v = np.array(gen.as_f32(sample), dtype=np.float64)
             chosen = 0 if step.ok else -1
-            sample_set = self._sample_set(samples, scored, scales, chosen, None, step.mode)
+            velocities = (v[0:1].copy(), v[1:2].copy(), v[2:3].copy())
+            sample_set = self._sample_set(velocities, scored, scales, chosen, None, step.mode)
             cost = float(scored.total[0]) if step.ok else cost
         timings = {"total": perf_counter() - start}
         return Decision(
@@ -301,23 +336,23 @@ class DWAPlanner:
 
     def _sample_set(
         self,
-        samples: gen.F32,
+        velocities: tuple[F64, F64, F64],
         scored: Scored,
         scales: tuple[float, ...],
         chosen: int,
-        rolled: gen.Rollouts | None,
+        rollout: Callable[[int], F64] | None,
         group: str,
     ) -> SampleSet:
-        s = samples.astype(np.float64)
-        n = s.shape[0]
-        chosen_rollout = rolled.of(chosen).copy() if rolled is not None and chosen >= 0 else None
+        vx, vy, omega = velocities
+        n = vx.shape[0]
+        chosen_rollout = rollout(chosen).copy() if rollout is not None and chosen >= 0 else None
         every = None
-        if self.keep_rollouts and rolled is not None:
-            every = tuple(rolled.of(i).copy() for i in range(n))
+        if self.keep_rollouts and rollout is not None:
+            every = tuple(rollout(i).copy() for i in range(n))
         return SampleSet(
-            vx=s[:, 0].copy(),
-            vy=s[:, 1].copy(),
-            omega=s[:, 2].copy(),
+            vx=vx,
+            vy=vy,
+            omega=omega,
             status=scored.status,
             terms=scored.terms,
             term_names=self.term_names,

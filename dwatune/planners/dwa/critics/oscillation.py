@@ -38,6 +38,16 @@ _FLAGS = (
     "rot_neg_only",
 )
 
+ONLY_FLAGS = (
+    "forward_pos_only",
+    "forward_neg_only",
+    "strafe_pos_only",
+    "strafe_neg_only",
+    "rot_pos_only",
+    "rot_neg_only",
+)
+"""The flags that forbid a sign: x below 0, above 0, y below, above, w below, above."""
+
 
 class OscillationCritic(Critic):
     """The oscillation flags and the position where the last "only" flag was set (scale 1)."""
