@@ -83,7 +83,8 @@ def _planners(params, footprint, flags, inp):
     config = PlannerConfig(params, footprint, 20.0)
     fast = DWAPlanner(config, keep_rollouts=True)
     general = DWAPlanner(config, keep_rollouts=True, fused=False)
-    assert fast._fused and not general._fused
+    assert fast._static is not None
+    assert general._static is None
     for planner in (fast, general):
         state = planner.get_state()
         state["oscillation"]["flags"].update(flags)
@@ -120,7 +121,9 @@ def test_the_fused_cycle_is_the_general_one(case) -> None:
     assert fast.get_state() == general.get_state()
     # the next cycle from where the chosen command leads, and a stop-rotate check on the grids
     # of this one (the goal under the robot)
-    moved = PlannerInput(inp.costmap, np.array(pose) + [0.02, -0.01, 0.05], inp.velocity, plan)
+    moved = PlannerInput(
+        inp.costmap, np.array(pose) + np.array([0.02, -0.01, 0.05]), inp.velocity, plan
+    )
     _same(fast.plan(moved), general.plan(moved))
     assert fast.get_state() == general.get_state()
     here = replace(inp, plan=np.array([[pose[0], pose[1], pose[2] + 1.0]]))
@@ -153,7 +156,7 @@ def test_the_fused_cycle_reports_collisions_off_map_and_no_path_as_the_list_does
 
 def test_a_plugin_list_or_a_reordered_one_takes_the_general_path() -> None:
     config = PlannerConfig(DWAParams(), FOOTPRINTS[0], 20.0)
-    assert DWAPlanner(config)._fused
-    assert DWAPlanner(config, critics=list(DWA_CRITICS))._fused
-    assert not DWAPlanner(config, critics=DWA_CRITICS[::-1])._fused
-    assert not DWAPlanner(config, critics=DWA_CRITICS[:-1])._fused
+    assert DWAPlanner(config)._static is not None
+    assert DWAPlanner(config, critics=list(DWA_CRITICS))._static is not None
+    assert DWAPlanner(config, critics=DWA_CRITICS[::-1])._static is None
+    assert DWAPlanner(config, critics=DWA_CRITICS[:-1])._static is None

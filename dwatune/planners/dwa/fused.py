@@ -33,7 +33,7 @@ from dwatune.planners.params import DWAParams
 from dwatune.planners.shared.bfs import LazyGrids, _init_kernel
 from dwatune.planners.shared.grids import _densify_plan_kernel, _path_seeds_kernel
 from dwatune.planners.shared.velocity import _velocity_samples_kernel
-from dwatune.types import F64, Costmap
+from dwatune.types import F64
 
 F32 = gen.F32
 I64 = gen.I64
@@ -156,25 +156,25 @@ def _cycle_kernel(
     separate: bool,
     lo: F32,
     hi: F32,
-    counts: I64,
-    limits: F64,
     pos: F32,
     vel: F32,
-    acc: F32,
-    ramp: bool,
     scales: F64,
     only: NDArray[np.bool_],
+    config: F64,
+    counts: I64,
+    acc: F32,
     vx: F64,
     vy: F64,
-    obstacle: F64,
-    sum_scores: bool,
-    forward_point_distance: float,
     dist: F64,
     flags: NDArray[np.uint8],
     queue: I64,
     state: I64,
     info: I64,
 ) -> tuple[F64, F64]:
+    limits = config[:6]
+    ramp, sum_scores = config[6] != 0.0, config[7] != 0.0
+    obstacle = config[8:11]
+    forward_point_distance = config[11]
     resolution, origin_x, origin_y = geometry[0], geometry[1], geometry[2]
     size_y, size_x = data.shape
     info[0] = _seed_kernel(
@@ -273,6 +273,7 @@ def _cycle_kernel(
                 alive[i] = False
             else:
                 table[TOTAL, i] += r * scale if r != 0.0 else r
+    best = -1
     for i in range(n):
         table[STATUS, i] = status[i]
         for k in range(3):
@@ -280,19 +281,29 @@ def _cycle_kernel(
             table[COMMAND + k, i] = commands[i, k]
         table[FIRST_POSE, i] = offsets[i]
         table[FIRST_POSE + 1, i] = offsets[i + 1]
+        # Scored.best: the first of the lowest kept total (np.argmin's: the first NaN wins)
+        t = table[TOTAL, i]
+        if status[i] == KEPT and (
+            best < 0
+            or t < table[TOTAL, best]
+            or (t != t and table[TOTAL, best] == table[TOTAL, best])
+        ):
+            best = i
+    info[2] = best
     return table, poses
 
 
 @dataclass(frozen=True, slots=True)
 class Cycle:
     """One findBestPath's outcome: the samples (float64 of their float32 values), their scores,
-    each sample's command (float32 rows) and rollout, the choice (-1: none) and the grids."""
+    the chosen sample's command (float32; None without one), every rollout, the choice (-1:
+    none) and the prepared grids."""
 
     vx: F64
     vy: F64
     omega: F64
     scored: Scored
-    commands: F32
+    command: F32 | None
     poses: F64
     offsets: I64
     best: int
@@ -329,18 +340,32 @@ class Buffers:
         return self.arrays
 
 
-def _limits(p: DWAParams) -> F64:
-    """The generator's speed limits and step sizes, in _generate_kernel's order."""
-    return np.array(
-        [
-            p.min_vel_trans,
-            p.max_vel_trans,
-            p.min_vel_theta,
-            p.sim_time,
-            p.sim_granularity,
-            p.angular_sim_granularity,
-        ]
-    )
+class Static:
+    """What the cycle kernel reads of the profile and the footprint, built with the planner."""
+
+    def __init__(self, params: DWAParams, footprint: Footprint) -> None:
+        p = params
+        self.config = np.array(
+            [
+                p.min_vel_trans,
+                p.max_vel_trans,
+                p.min_vel_theta,
+                p.sim_time,
+                p.sim_granularity,
+                p.angular_sim_granularity,
+                float(not p.use_dwa),
+                float(p.sum_scores),
+                p.scaling_speed,
+                p.max_vel_trans,
+                p.max_scaling_factor,
+                p.forward_point_distance,
+            ]
+        )
+        self.counts = np.array(gen.sample_counts(p), dtype=np.int64)
+        self.acc = gen.acc_limits(p)
+        v = footprint.vertices
+        self.vx = np.ascontiguousarray(v[:, 0], dtype=np.float64)
+        self.vy = np.ascontiguousarray(v[:, 1], dtype=np.float64)
 
 
 _NAMES = ("oscillation", "obstacle", "goal_front", "alignment", "path", "goal", "twirling")
@@ -349,8 +374,7 @@ _NO_AXIS = np.zeros((0, 3))
 
 def find_best_path(
     params: DWAParams,
-    costmap: Costmap,
-    footprint: Footprint,
+    static: Static,
     tick: Tick,
     sim_period: float,
     scales: tuple[float, ...],
@@ -359,44 +383,42 @@ def find_best_path(
 ) -> Cycle:
     """Return the general path's findBestPath for DWA_CRITICS with these ``scales``.
 
-    ``only`` are the oscillation critic's six "only" flags (:data:`ONLY_FLAGS`' order); the
-    map-grid searches are prepared from ``tick`` into ``buffers``.
+    ``static`` is :class:`Static` of ``params`` and the tick's footprint; ``only`` are the
+    oscillation critic's six "only" flags (:data:`ONLY_FLAGS`' order); the map-grid searches
+    are prepared from ``tick`` into ``buffers``.
     """
     if len(scales) != N_CRITICS or len(only) != len(ONLY_FLAGS):
         msg = f"{N_CRITICS} scales and 6 flags needed, got {len(scales)} and {len(only)}"
         raise ValueError(msg)
-    p = params
-    gen.check_granularity(p)
+    gen.check_granularity(params)
+    costmap = tick.costmap
     local = tick.local_plan
-    lo, hi = gen.velocity_window(p, tick.pose, tick.velocity, gen.as_f32(local[-1]), sim_period)
+    lo, hi = gen.velocity_window(
+        params, tick.pose, tick.velocity, gen.as_f32(local[-1]), sim_period
+    )
     targets = tick.alignment_targets
     separate = targets is not local
     aligned = targets if separate and targets is not None else _NO_AXIS
     dist, flags, queue, state = buffers.get(costmap.data.shape)
-    info = np.zeros(2, dtype=np.int64)
-    v = footprint.vertices
+    info = np.zeros(3, dtype=np.int64)
     table, poses = _cycle_kernel(
         costmap.data,
         np.array([costmap.resolution, costmap.origin_x, costmap.origin_y]),
-        np.ascontiguousarray(local, dtype=np.float64),
-        np.ascontiguousarray(tick.front_plan, dtype=np.float64),
-        np.ascontiguousarray(aligned, dtype=np.float64),
+        local,
+        tick.front_plan,
+        aligned,
         separate,
         lo,
         hi,
-        np.array(gen.sample_counts(p), dtype=np.int64),
-        _limits(p),
         tick.pose,
         tick.velocity,
-        gen.acc_limits(p),
-        not p.use_dwa,
-        np.array(scales, dtype=np.float64),
-        np.array(only, dtype=np.bool_),
-        np.ascontiguousarray(v[:, 0]),
-        np.ascontiguousarray(v[:, 1]),
-        np.array([p.scaling_speed, p.max_vel_trans, p.max_scaling_factor]),
-        bool(p.sum_scores),
-        float(p.forward_point_distance),
+        np.array(scales),
+        np.array(only),
+        static.config,
+        static.counts,
+        static.acc,
+        static.vx,
+        static.vy,
         dist,
         flags,
         queue,
@@ -406,23 +428,12 @@ def find_best_path(
     if info[1]:
         msg = f"critic {_NAMES[int(info[1]) - 1]!r} rejected with costs it does not list"
         raise ValueError(msg)
-    g = int(info[0])
+    g, best = int(info[0]), int(info[2])
     searches = LazyGrids(dist[:g], flags[:g], queue[:g], state[:g], costmap.size_x, costmap.size_y)
     grids = Grids(searches, (2, 3 if separate else 0, 0, 1))
     status = table[STATUS].astype(np.int8)
-    terms = np.ascontiguousarray(table[TERMS:TOTAL].T)
-    scored = Scored(terms, table[TOTAL], status, status.copy())
-    kept = np.flatnonzero(status == KEPT)
-    # Scored.best: the first of the lowest kept total (np.argmin's NaN first)
-    best = int(kept[int(np.argmin(table[TOTAL][kept]))]) if kept.size else -1
-    return Cycle(
-        table[SAMPLE],
-        table[SAMPLE + 1],
-        table[SAMPLE + 2],
-        scored,
-        table[COMMAND : COMMAND + 3].T.astype(np.float32),
-        poses,
-        np.concatenate(([0.0], table[FIRST_POSE + 1])).astype(np.int64),
-        best,
-        grids,
-    )
+    scored = Scored(np.ascontiguousarray(table[TERMS:TOTAL].T), table[TOTAL], status, status.copy())
+    command = table[COMMAND : COMMAND + 3, best].astype(np.float32) if best >= 0 else None
+    offsets = np.concatenate(([0.0], table[FIRST_POSE + 1])).astype(np.int64)
+    return Cycle(table[SAMPLE], table[SAMPLE + 1], table[SAMPLE + 2], scored, command, poses,
+                 offsets, best, grids)  # fmt: skip

@@ -94,7 +94,8 @@ class DWAPlanner:
             raise ValueError(msg)
         self.term_names = tuple(names)
         # the built-in list as it is takes the fused kernels (:mod:`.fused`), any other the list
-        self._fused = fused and tuple(critics) == DWA_CRITICS
+        built_in = fused and tuple(critics) == DWA_CRITICS
+        self._static = fast.Static(config.params, config.footprint) if built_in else None
         self._reasons = Reasons(self.critics)
         self._goal = StopRotateState()
         self._plan_key: str | None = None
@@ -208,34 +209,34 @@ class DWAPlanner:
         self, inp: PlannerInput, tick: Tick, scales: tuple[float, ...], start: float
     ) -> Decision:
         t0 = perf_counter()
-        if self._fused:
+        if self._static is not None:
             flags = self.critics[0].flags  # type: ignore[attr-defined]
             cycle = fast.find_best_path(
-                self.config.params, tick.costmap, tick.footprint, tick, self.config.sim_period,
-                scales, tuple(flags[k] for k in ONLY_FLAGS), self._buffers,
+                self.config.params, self._static, tick, self.config.sim_period, scales,
+                tuple(flags[k] for k in ONLY_FLAGS), self._buffers,
             )  # fmt: skip
             for critic in self.critics:
                 if isinstance(critic, MapGridCritic):
                     critic.grids = cycle.grids
             velocities = (cycle.vx, cycle.vy, cycle.omega)
-            scored, best, commands = cycle.scored, cycle.best, cycle.commands
-            rollout = cycle.rollout
+            scored, best, command, rollout = cycle.scored, cycle.best, cycle.command, cycle.rollout
             t1 = t2 = perf_counter()  # one kernel call: prepared, rolled out and scored
         else:
             samples, scored, rolled, t1, t2 = self._score_general(tick, scales)
-            best, commands, rollout = scored.best(), rolled.commands, rolled.of
+            best, rollout = scored.best(), rolled.of
+            command = rolled.commands[best] if best >= 0 else None
             s = samples.astype(np.float64)
             velocities = (s[:, 0].copy(), s[:, 1].copy(), s[:, 2].copy())
-        if best >= 0:
+        if command is not None:
             for critic in self.critics:
-                critic.debrief(tick, commands[best])
+                critic.debrief(tick, command)
         t3 = perf_counter()
         sample_set = self._sample_set(velocities, scored, scales, best, rollout, "window")
         timings = {"prepare": t1 - t0, "rollout": t2 - t1, "critics": t3 - t2}
-        if self._fused:
+        if self._static is not None:
             timings = {"kernel": t1 - t0, "debrief": t3 - t2}
         timings["total"] = perf_counter() - start
-        if best < 0:
+        if command is None:
             return Decision(
                 ZERO.copy(),
                 DecisionStatus.NO_VALID_TRAJECTORY,
@@ -243,11 +244,11 @@ class DWAPlanner:
                 samples=sample_set,
                 timings=timings,
             )
-        c = commands[best]
-        command = np.array([float(c[0]), float(c[1]), gen.quaternion_yaw(float(c[2]))])
+        c = command
+        cmd = np.array([float(c[0]), float(c[1]), gen.quaternion_yaw(float(c[2]))])
         cost = float(scored.total[best])
         return Decision(
-            command, DecisionStatus.OK, "sampling", cost, samples=sample_set, timings=timings
+            cmd, DecisionStatus.OK, "sampling", cost, samples=sample_set, timings=timings
         )
 
     def _score_general(
