@@ -5,7 +5,8 @@ score_samples. On random costmaps, states, flags and parameters both must give t
 samples, statuses, reasons, raw terms and totals (bit for bit, NaN where the same), rollouts,
 decision and state after the cycle, and the stop-rotate checks that read the last grids after
 it. The plain sequential reference (tests/reference/dwa.py) is checked against the planner in
-tests/test_dwa_kernels.py.
+tests/test_dwa_kernels.py; the walk's Manhattan shortcut for single-seed searches against the
+plain breadth-first search (tests/reference/grids.py) here.
 """
 
 import math
@@ -20,9 +21,12 @@ from dwatune.footprint import Footprint
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.dwa import DWAParams, DWAPlanner
 from dwatune.planners.dwa.critics import DWA_CRITICS
+from dwatune.planners.dwa.critics.map_grid import _monotone_kernel
 from dwatune.planners.dwa.critics.oscillation import ONLY_FLAGS
+from dwatune.planners.shared.bfs import LazyGrids
 from dwatune.planners.shared.plan import plan_key
 from dwatune.types import Costmap, Decision, PlannerInput, SampleStatus
+from tests.reference import grids as ref_grids
 
 pytestmark = pytest.mark.kernels
 
@@ -160,3 +164,40 @@ def test_a_plugin_list_or_a_reordered_one_takes_the_general_path() -> None:
     assert DWAPlanner(config, critics=list(DWA_CRITICS))._static is not None
     assert DWAPlanner(config, critics=DWA_CRITICS[::-1])._static is None
     assert DWAPlanner(config, critics=DWA_CRITICS[:-1])._static is None
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(0.0, 0.5))
+def test_a_staircase_of_free_cells_gives_the_manhattan_distance(seed, density) -> None:
+    rng = np.random.default_rng(seed)
+    size_y, size_x = rng.integers(1, 25, 2)
+    data = np.where(rng.random((size_y, size_x)) < density, 254, 0).astype(np.uint8)
+    sx, sy = int(rng.integers(0, size_x)), int(rng.integers(0, size_y))
+    grids = LazyGrids.search(data >= 253, [np.array([[sx, sy]])])
+    width = size_x + 2
+    x0, x1 = sorted([*rng.integers(0, size_x, 2).tolist(), sx])[::2]
+    y0, y1 = sorted([*rng.integers(0, size_y, 2).tolist(), sy])[::2]
+    box = np.array([x0 + 1, y0 + 1, x1 + 1, y1 + 1], dtype=np.int64)
+    out = np.zeros(grids.flags.shape[1], dtype=np.bool_)
+    _monotone_kernel(grids.flags[0], width, (sy + 1) * width + sx + 1, box, out)
+    expected = ref_grids.bfs(data, np.array([[sx, sy]]))
+    known = out.reshape(size_y + 2, size_x + 2)[1:-1, 1:-1]
+    assert not known[:y0].any()
+    assert not known[y1 + 1 :].any()
+    assert not known[:, :x0].any()
+    assert not known[:, x1 + 1 :].any()
+    ys, xs = np.nonzero(known)
+    np.testing.assert_array_equal(expected[ys, xs], np.abs(xs - sx) + np.abs(ys - sy))
+    # every free cell of the box that the Manhattan distance reaches is found
+    for y in range(y0, y1 + 1):
+        for x in range(x0, x1 + 1):
+            staircase = expected[y, x] == abs(x - sx) + abs(y - sy) and data[y, x] < 253
+            inside = all(
+                data[yy, xx] < 253 or (xx, yy) == (sx, sy)
+                for yy in range(min(y, sy), max(y, sy) + 1)
+                for xx in range(min(x, sx), max(x, sx) + 1)
+            )
+            if inside:
+                assert known[y, x]
+            if known[y, x]:
+                assert staircase or (x, y) == (sx, sy)

@@ -71,9 +71,11 @@ def _seed_kernel(
     flags: NDArray[np.uint8],
     queue: I64,
     state: I64,
+    lone: I64,
 ) -> int:
     """Grids.prepare into the buffers: 3 searches (path, goal, goal_front), 4 with alignment's
-    own (``separate``); returns how many."""
+    own (``separate``); returns how many, and ``lone`` the single seed of each search that has
+    one (padded cell; -1: several or none)."""
     path = _path_seeds_kernel(
         data, resolution, origin_x, origin_y, _densify_plan_kernel(local, resolution)
     )
@@ -105,6 +107,12 @@ def _seed_kernel(
     _init_kernel(
         data >= 253, seeds_mx, seeds_my, offsets, dist[:g], flags[:g], queue[:g], state[:g]
     )
+    # goal and goal_front have one seed each (or none)
+    width = data.shape[1] + 2
+    lone[:] = -1
+    for k in (1, 2):
+        if counts[k]:
+            lone[k] = (seeds_my[offsets[k]] + 1) * width + seeds_mx[offsets[k]] + 1
     return g
 
 
@@ -177,9 +185,10 @@ def _cycle_kernel(
     forward_point_distance = config[11]
     resolution, origin_x, origin_y = geometry[0], geometry[1], geometry[2]
     size_y, size_x = data.shape
+    lone = np.empty(dist.shape[0], dtype=np.int64)
     info[0] = _seed_kernel(
         data, resolution, origin_x, origin_y, local, front, aligned, separate, dist, flags,
-        queue, state,
+        queue, state, lone,
     )  # fmt: skip
     info[1] = 0
     samples, status, steps = _generate_kernel(lo, hi, counts, limits)
@@ -240,7 +249,7 @@ def _cycle_kernel(
                 _dwa_map_grids_kernel(
                     dist, flags, queue, state, rows, size_x + 2, resolution, origin_x,
                     origin_y, size_x, size_y, poses, trig, offsets, alive,
-                    forward_point_distance, walk,
+                    forward_point_distance, lone, walk,
                 )  # fmt: skip
                 walked = True
             for i in range(n):

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from dwatune._jit import kernel
 from dwatune.planners.dwa.generator import I64, Rollouts
-from dwatune.planners.shared.bfs import MARKED, WANTED, LazyGrids, _advance_kernel
+from dwatune.planners.shared.bfs import MARKED, STOP, WANTED, LazyGrids, _advance_kernel
 from dwatune.planners.shared.raster import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
@@ -124,6 +124,34 @@ def map_grid_costs(
 
 
 @kernel
+def _monotone_kernel(
+    flags: NDArray[np.uint8], width: int, seed: int, box: I64, out: NDArray[np.bool_]
+) -> None:
+    """Set ``out`` (padded cells) where a staircase path of non-blocking cells inside ``box``
+    (x0, y0, x1, y1, padded, holding ``seed``) joins the cell to the seed: there the search's
+    distance is the Manhattan one.
+
+    A 4-connected path is never shorter than the Manhattan distance, and a staircase (every
+    step toward the cell) is exactly that long; the seed itself counts whatever its cost.
+    """
+    x0, y0, x1, y1 = box[0], box[1], box[2], box[3]
+    sx, sy = seed % width, seed // width
+    out[seed] = True
+    # rows from the seed's outward, each from the seed's column outward: a cell's neighbours
+    # toward the seed are done before it
+    for ky in range(y1 - y0 + 1):
+        y = sy + ky if ky <= y1 - sy else sy - (ky - (y1 - sy))
+        step_y = width if y > sy else -width
+        for kx in range(x1 - x0 + 1):
+            x = sx + kx if kx <= x1 - sx else sx - (kx - (x1 - sx))
+            c = y * width + x
+            if c == seed or flags[c] & STOP:
+                continue
+            step_x = 1 if x > sx else -1
+            out[c] = (x != sx and out[c - step_x]) or (y != sy and out[c - step_y])
+
+
+@kernel
 def _dwa_map_grids_kernel(
     dist: F64,
     flags: NDArray[np.uint8],
@@ -141,18 +169,21 @@ def _dwa_map_grids_kernel(
     offsets: I64,
     alive: NDArray[np.bool_],
     xshift: float,
+    lone: I64,
     out: F64,
 ) -> None:
     # _map_grid_kernel's four DWAPlanner critics in one walk. First every cell they may read is
-    # found and flagged (all on-map poses for path and goal, the shifted last pose for the
-    # others, which the original reads only if no shifted pose is off the map), and each grid
-    # is searched as far as those (bfs.py); then the reads, with stop_on_failure for path/goal.
+    # found (all on-map poses for path and goal, the shifted last pose for the others, which the
+    # original reads only if no shifted pose is off the map). A search with a single seed
+    # (``lone[g]``: its padded cell, else -1) knows the distance of every cell a staircase of
+    # free cells joins to the seed (_monotone_kernel); the other cells read are flagged and
+    # each grid is searched as far as those (bfs.py); then the reads, with stop_on_failure for
+    # path and goal.
     obstacle = float(size_x * size_y)
     unreachable = obstacle + 1.0
     front, align, path, goal = rows[0], rows[1], rows[2], rows[3]
     cells = np.empty(poses.shape[0], dtype=np.int64)
     shifted = np.full(alive.shape[0], -1, dtype=np.int64)  # -1 off the map, -2 no poses
-    wanted = np.zeros(dist.shape[0], dtype=np.int64)
     for i in range(alive.shape[0]):
         if not alive[i]:
             continue
@@ -176,21 +207,63 @@ def _dwa_map_grids_kernel(
                 break
         if fx >= 0:
             shifted[i] = (fy + 1) * width + fx + 1
-        for g, c in ((front, shifted[i]), (align, shifted[i])):
-            if c >= 0 and not flags[g, c] & (MARKED | WANTED):
-                flags[g, c] |= WANTED
-                wanted[g] += 1
-        for p in range(first, last):
+    # each lone search's box: its seed and every cell read from it
+    g_count = dist.shape[0]
+    boxes = np.empty((g_count, 4), dtype=np.int64)
+    for g in range(g_count):
+        if lone[g] >= 0:
+            boxes[g, 0] = boxes[g, 2] = lone[g] % width
+            boxes[g, 1] = boxes[g, 3] = lone[g] // width
+    for i in range(alive.shape[0]):
+        if not alive[i]:
+            continue
+        c = shifted[i]
+        if c >= 0:
+            for g in (front, align):
+                if lone[g] >= 0:
+                    x, y = c % width, c // width
+                    boxes[g, 0], boxes[g, 1] = min(boxes[g, 0], x), min(boxes[g, 1], y)
+                    boxes[g, 2], boxes[g, 3] = max(boxes[g, 2], x), max(boxes[g, 3], y)
+        for g in (path, goal):
+            if lone[g] < 0:
+                continue
+            for p in range(offsets[i], offsets[i + 1]):
+                c = cells[p]
+                if c < 0:
+                    break
+                x, y = c % width, c // width
+                boxes[g, 0], boxes[g, 1] = min(boxes[g, 0], x), min(boxes[g, 1], y)
+                boxes[g, 2], boxes[g, 3] = max(boxes[g, 2], x), max(boxes[g, 3], y)
+    monotone = np.zeros(flags.shape, dtype=np.bool_)
+    for g in range(g_count):
+        if lone[g] >= 0:
+            _monotone_kernel(flags[g], width, lone[g], boxes[g], monotone[g])
+    wanted = np.zeros(g_count, dtype=np.int64)
+    for i in range(alive.shape[0]):
+        if not alive[i]:
+            continue
+        c = shifted[i]
+        if c >= 0:
+            for g in (front, align):
+                if not monotone[g, c] and not flags[g, c] & (MARKED | WANTED):
+                    flags[g, c] |= WANTED
+                    wanted[g] += 1
+        for p in range(offsets[i], offsets[i + 1]):
             c = cells[p]
             if c < 0:
                 break
             for g in (path, goal):
-                if not flags[g, c] & (MARKED | WANTED):
+                if not monotone[g, c] and not flags[g, c] & (MARKED | WANTED):
                     flags[g, c] |= WANTED
                     wanted[g] += 1
-    for g in range(dist.shape[0]):
+    for g in range(g_count):
         if wanted[g]:
             _advance_kernel(dist, flags, queue, state, g, width, obstacle, wanted[g])
+    # the reads: Manhattan where a staircase joins the seed, else the search's value
+    seed_x = np.empty(g_count, dtype=np.int64)
+    seed_y = np.empty(g_count, dtype=np.int64)
+    for g in range(g_count):
+        seed_x[g], seed_y[g] = lone[g] % width, lone[g] // width
     for i in range(alive.shape[0]):
         if not alive[i]:
             continue
@@ -200,8 +273,11 @@ def _dwa_map_grids_kernel(
         elif c == -2:
             out[i, 0] = out[i, 1] = 0.0
         else:
-            out[i, 0] = dist[front, c] if flags[front, c] & MARKED else unreachable
-            out[i, 1] = dist[align, c] if flags[align, c] & MARKED else unreachable
+            for k, g in ((0, front), (1, align)):
+                if monotone[g, c]:
+                    out[i, k] = abs(c % width - seed_x[g]) + abs(c // width - seed_y[g])
+                else:
+                    out[i, k] = dist[g, c] if flags[g, c] & MARKED else unreachable
         path_cost = goal_cost = 0.0
         path_done = goal_done = False
         for p in range(offsets[i], offsets[i + 1]):
@@ -211,7 +287,10 @@ def _dwa_map_grids_kernel(
                 goal_cost = goal_cost if goal_done else OFF_MAP
                 break
             if not path_done:
-                value = dist[path, c] if flags[path, c] & MARKED else unreachable
+                if monotone[path, c]:
+                    value = float(abs(c % width - seed_x[path]) + abs(c // width - seed_y[path]))
+                else:
+                    value = dist[path, c] if flags[path, c] & MARKED else unreachable
                 if value == obstacle:
                     value = OBSTACLE
                     path_done = True
@@ -220,7 +299,10 @@ def _dwa_map_grids_kernel(
                     path_done = True
                 path_cost = value
             if not goal_done:
-                value = dist[goal, c] if flags[goal, c] & MARKED else unreachable
+                if monotone[goal, c]:
+                    value = float(abs(c % width - seed_x[goal]) + abs(c // width - seed_y[goal]))
+                else:
+                    value = dist[goal, c] if flags[goal, c] & MARKED else unreachable
                 if value == obstacle:
                     value = OBSTACLE
                     goal_done = True
@@ -266,7 +348,8 @@ def dwa_map_grid_costs(
     )
     walk = (rollouts.poses, rollouts.trig, rollouts.offsets, np.ascontiguousarray(alive))
     fpd = float(forward_point_distance)
+    lone = np.full(grids.dist.shape[0], -1, dtype=np.int64)
     _dwa_map_grids_kernel(
-        grids.dist, grids.flags, grids.queue, grids.state, index, *geometry, *walk, fpd, out
+        grids.dist, grids.flags, grids.queue, grids.state, index, *geometry, *walk, fpd, lone, out
     )
     return out
