@@ -10,6 +10,9 @@ The critics are an ordered list (:data:`dwatune.planners.dwa.critics.DWA_CRITICS
 ``critics`` a planner is built with): each cycle they get their scale, are prepared before the
 sampling only (the stop-rotate checks read what the last sampling cycle prepared, as the
 original's do), score the samples (:mod:`.scoring`) and are debriefed with the chosen command.
+The built-in list itself (:data:`DWA_CRITICS`, in its order) takes a fast path instead of
+prepare and score: one kernel call (:mod:`.fused`) with the same outcome bit for bit; any other
+list, a plugin critic in it for instance, goes through the critics one by one.
 
 State kept between ticks, as the original keeps it: each critic's own (the oscillation flags,
 under the critic's name), the xy latch, the rotating-to-goal flag, how many points pruning

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,27 +42,38 @@ class Reasons:
     """The rejection reasons of a list of critics: names, and each critic's lookup."""
 
     def __init__(self, critics: Sequence[CriticLike]) -> None:
-        names = list(STATUS_NAMES)
-        tables = []
-        for critic in critics:
-            given = critic.rejections
-            listed = {} if given is None else dict(given)
-            for reason in (critic.name,) if given is None else listed.values():
-                if reason not in names:
-                    names.append(reason)
-            codes = np.array(sorted(listed), dtype=np.float64)
-            if np.any(codes >= 0.0):
-                msg = f"critic {critic.name!r} lists non-negative rejecting costs {codes}"
-                raise ValueError(msg)
-            index = np.array([names.index(listed[c]) for c in codes.tolist()], dtype=np.int8)
-            own = names.index(critic.name) if given is None else -1
-            own_status = own if own < len(STATUS_NAMES) else int(SampleStatus.RULE)
-            tables.append(_Rejections(codes, _status_of(index), index, (own_status, own)))
-        if len(names) > np.iinfo(np.int8).max:
-            msg = f"{len(names)} rejection reasons do not fit a SampleSet's int8 index"
+        key = tuple(
+            (c.name, None if c.rejections is None else tuple(sorted(dict(c.rejections).items())))
+            for c in critics
+        )
+        self.names, self.tables = _reasons(key)
+
+
+@lru_cache(maxsize=64)
+def _reasons(
+    critics: tuple[tuple[str, tuple[tuple[float, str], ...] | None], ...],
+) -> tuple[tuple[str, ...], tuple[_Rejections, ...]]:
+    """Reasons of critics given as (name, sorted rejections or None), built once per list (a
+    planner is built for every configuration of a sweep; the tables are only read)."""
+    names = list(STATUS_NAMES)
+    tables = []
+    for name, given in critics:
+        listed = {} if given is None else dict(given)
+        for reason in (name,) if given is None else listed.values():
+            if reason not in names:
+                names.append(reason)
+        codes = np.array(sorted(listed), dtype=np.float64)
+        if np.any(codes >= 0.0):
+            msg = f"critic {name!r} lists non-negative rejecting costs {codes}"
             raise ValueError(msg)
-        self.names = tuple(names)
-        self.tables = tuple(tables)
+        index = np.array([names.index(listed[c]) for c in codes.tolist()], dtype=np.int8)
+        own = names.index(name) if given is None else -1
+        own_status = own if own < len(STATUS_NAMES) else int(SampleStatus.RULE)
+        tables.append(_Rejections(codes, _status_of(index), index, (own_status, own)))
+    if len(names) > np.iinfo(np.int8).max:
+        msg = f"{len(names)} rejection reasons do not fit a SampleSet's int8 index"
+        raise ValueError(msg)
+    return tuple(names), tuple(tables)
 
 
 def _status_of(reason: NDArray[np.int8]) -> NDArray[np.int8]:

@@ -3,6 +3,8 @@
 Each critic scores every sample that is still alive (every earlier critic accepted it): a value
 >= 0 is the critic's raw cost, a negative value rejects the sample (:mod:`.base` has the
 protocol). :data:`DWA_CRITICS` is the planner's list: a new critic is one module and one entry.
+The planner runs the list exactly as it is here in one fused kernel (:mod:`..fused`); a changed
+list runs critic by critic (:mod:`..scoring`), so a new critic only has to follow the protocol.
 """
 
 from dwatune.planners.dwa.critics.base import Batch, Critic, CriticFactory, CriticLike, Tick
