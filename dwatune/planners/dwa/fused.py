@@ -28,8 +28,8 @@ from dwatune.planners.dwa.critics.map_grid_critics import Grids
 from dwatune.planners.dwa.critics.obstacle import BLOCK_SHIFT, SPARSE_LEVELS, _obstacle_kernel
 from dwatune.planners.dwa.critics.oscillation import ONLY_FLAGS
 from dwatune.planners.dwa.generator import _rollout_kernel
+from dwatune.planners.dwa.params import DWAParams
 from dwatune.planners.dwa.scoring import Scored
-from dwatune.planners.params import DWAParams
 from dwatune.planners.shared.bfs import LazyGrids, _init_kernel
 from dwatune.planners.shared.grids import _densify_plan_kernel, _path_seeds_kernel
 from dwatune.planners.shared.velocity import _velocity_samples_kernel
