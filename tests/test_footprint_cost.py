@@ -8,7 +8,11 @@ from hypothesis import strategies as st
 from dwatune.footprint import Footprint
 from dwatune.planners.shared.footprint_cost import footprint_cells, footprint_cost, footprint_costs
 from dwatune.planners.shared.raster import _block_max_kernel
-from dwatune.planners.trajectory.footprint import BLOCK_SHIFT, _footprint_cost_above_kernel
+from dwatune.planners.trajectory.footprint import (
+    BLOCK_SHIFT,
+    _footprint_cost_above_kernel,
+    _reach_max_kernel,
+)
 from dwatune.types import Costmap
 from tests.reference import footprint_cost as ref
 
@@ -161,3 +165,45 @@ def test_bounded_cost_is_exact_where_it_matters(
         assert got == exact
     else:
         assert 0 <= got <= floor
+
+
+@st.composite
+def _sparse_costmaps(draw: st.DrawFn) -> Costmap:
+    """Mostly free maps (lethal cells rare), where the reach shortcut often applies."""
+    sx = draw(st.integers(1, 40))
+    sy = draw(st.integers(1, 40))
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    values = np.array([0, 10, 100, 252, 253, 254, 255], dtype=np.uint8)
+    lethal = draw(st.sampled_from([0.0, 0.002, 0.01, 0.05]))
+    p = [0.7 - 2 * lethal, 0.15, 0.1, 0.03, 0.02, lethal, lethal]
+    data = rng.choice(values, size=(sy, sx), p=p).astype(np.uint8)
+    res = draw(st.sampled_from([0.05, 0.1, 0.125]))
+    return Costmap(data, res, draw(st.floats(-1.0, 1.0)), draw(st.floats(-1, 1)))
+
+
+@pytest.mark.kernels
+@settings(max_examples=150, deadline=None)
+@given(cm=_sparse_costmaps(), vertices=_poly)
+def test_reach_max_matches_reference(cm: Costmap, vertices: np.ndarray) -> None:
+    data = np.ascontiguousarray(cm.data)
+    got = _reach_max_kernel(
+        data, np.ascontiguousarray(vertices[:, 0]), np.ascontiguousarray(vertices[:, 1]),
+        cm.resolution,
+    )  # fmt: skip
+    assert np.array_equal(got, ref.reach_max(data, vertices, cm.resolution))
+
+
+@pytest.mark.kernels
+@settings(max_examples=300, deadline=None)
+@given(cm=_sparse_costmaps(), vertices=_poly, pose=_pose)
+def test_reach_bounds_the_footprint_cost(cm: Costmap, vertices: np.ndarray, pose: tuple) -> None:
+    """Below 254 at the centre's cell, the footprint is on the map, legal and costs at most that."""
+    x, y, th = pose
+    cell = cm.world_to_cell(x, y)
+    if cell is None:
+        return
+    reach = ref.reach_max(cm.data, vertices, cm.resolution)
+    near = int(reach[cell[1], cell[0]])
+    exact = ref.footprint_cost(cm.data, cm.resolution, cm.origin_x, cm.origin_y, vertices, x, y, th)
+    if near < 254:
+        assert 0 <= exact <= near

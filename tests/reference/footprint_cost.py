@@ -128,3 +128,18 @@ def footprint_cells(shape, res, ox, oy, vertices, x, y, th, do_fill) -> list[tup
             return cells
         cells.extend(bresenham(a[0], a[1], b[0], b[1]))
     return fill(cells) if do_fill else cells
+
+
+def reach_max(data: np.ndarray, vertices: np.ndarray, res: float) -> np.ndarray:
+    """The largest cost within ``k = ceil(r / res) + 1`` cells (Chebyshev) of each cell, cells
+    off the map counting 255; r is the largest vertex distance from the robot's centre."""
+    r = max(math.hypot(float(vx), float(vy)) for vx, vy in vertices)
+    k = math.ceil(r / res) + 1
+    size_y, size_x = data.shape
+    padded = np.full((size_y + 2 * k, size_x + 2 * k), 255, dtype=np.uint8)
+    padded[k : k + size_y, k : k + size_x] = data
+    out = np.empty_like(data)
+    for y in range(size_y):
+        for x in range(size_x):
+            out[y, x] = padded[y : y + 2 * k + 1, x : x + 2 * k + 1].max()
+    return out

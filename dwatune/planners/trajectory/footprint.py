@@ -10,6 +10,8 @@ result and is not rasterised; every other edge is rasterised exactly.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -19,6 +21,59 @@ from dwatune.planners.shared.raster import _line_cost_kernel, _world_to_cell_ker
 from dwatune.types import F64
 
 BLOCK_SHIFT = 2
+
+
+@kernel
+def _column_max_kernel(src: NDArray[np.uint8], k: int) -> NDArray[np.uint8]:
+    """``out[x, y] = max(src[y - k .. y + k, x])`` (transposed), 255 outside ``src``.
+
+    van Herk / Gil-Werman: running maxima over blocks of 2k + 1 rows from each end, so the cost
+    does not grow with k; a whole row at a time, so the inner loops run along memory.
+    """
+    size_y, size_x = src.shape
+    w = 2 * k + 1
+    m = ((size_y + 2 * k + w - 1) // w) * w  # padded by k rows of 255 each side, whole blocks
+    padded = np.full((m, size_x), 255, dtype=np.uint8)
+    padded[k : k + size_y] = src
+    fwd = padded.copy()
+    back = padded.copy()
+    for i in range(m):
+        if i % w != 0:
+            up, row = fwd[i - 1], fwd[i]
+            for x in range(size_x):
+                if up[x] > row[x]:
+                    row[x] = up[x]
+    for i in range(m - 2, -1, -1):
+        if i % w != w - 1:
+            down, row = back[i + 1], back[i]
+            for x in range(size_x):
+                if down[x] > row[x]:
+                    row[x] = down[x]
+    out = np.empty((size_x, size_y), dtype=np.uint8)
+    for y in range(size_y):
+        # padded rows y .. y + 2k: the end of one block and the start of the next
+        for x in range(size_x):
+            a, b = back[y, x], fwd[y + 2 * k, x]
+            out[x, y] = a if a > b else b
+    return out
+
+
+@kernel
+def _reach_max_kernel(
+    data: NDArray[np.uint8], fx: F64, fy: F64, resolution: float
+) -> NDArray[np.uint8]:
+    """The largest cost of any cell the footprint's outline can touch with the robot's centre
+    in each cell: the maximum over the square of half-side ``k`` cells around it, cells off the
+    map counting 255, where ``k = ceil(r / res) + 1`` and r the largest vertex distance (every
+    vertex cell, so every Bresenham cell between two, lies within ``k`` cells of the centre's
+    cell, one cell spare for rounding). A value below 254 means the footprint is on the map
+    and meets no lethal or unknown cell, and its cost is at most that value."""
+    r = 0.0
+    for i in range(fx.shape[0]):
+        r = max(r, math.hypot(fx[i], fy[i]))
+    k = math.ceil(r / resolution) + 1
+    # each pass transposes, so the second gives the square the right way round
+    return _column_max_kernel(_column_max_kernel(data, k), k)
 
 
 @kernel

@@ -205,44 +205,25 @@ def _tp_bound_kernel(
 
 
 @kernel
-def _tp_rollout_kernel(
-    m: RolloutMap,
-    cfg: RolloutConfig,
-    start: F64,
-    vel: F64,
-    sample: F64,
-    traj: F64,
-    terms: F64,
-    bound: float,
-) -> tuple[float, int, int]:
-    """generateTrajectory. Returns (cost, status, points stored in ``traj``); ``terms`` gets
-    (path_dist, goal_dist, occ_cost, heading_diff) when the rollout is legal.
-
-    ``start`` = (x, y, th), ``vel`` = odometry (vx, vy, w), ``sample`` = (vx, vy, w); ``m``
-    and ``cfg``: :mod:`.scene`. The block shift of ``m.block_max`` is read back from the shapes
-    (a global would be frozen into numba's on-disk cache of every caller).
-
-    ``bound``: the cost the caller needs beaten (``inf``: every cost is needed). Once the cost
-    is known to be at least ``bound`` (the terms known so far put into the cost expression,
-    which never decreases as the footprint cost grows), only legality is checked from there on
-    (no footprint cost below a lethal cell is looked for): a legal rollout then returns cost
-    NaN, status KEPT, and NaN as its occ_cost term. Statuses and stored points do not depend
-    on ``bound``.
-    """
+def _tp_check_kernel(
+    m: RolloutMap, cfg: RolloutConfig, reach: NDArray[np.uint8], traj: F64, trig: F64,
+    update: NDArray[np.bool_], n: int, scored: int, terms: F64, bound: float,
+) -> tuple[float, int, int]:  # fmt: skip
+    """generateTrajectory's checks and cost of the ``n`` poses ``traj`` made by
+    ``_tp_poses_kernel`` (with its ``trig``, ``update`` and ``scored``): see
+    ``_tp_rollout_kernel``. ``reach`` is ``_reach_max_kernel`` of the costmap for this
+    footprint (a pose whose cell holds less than 254 and at most the floor needs no outline),
+    or an array of another shape to look at every outline."""
     data, res, ox, oy = m.data, m.resolution, m.origin_x, m.origin_y
     fx, fy, block_max = m.fx, m.fy, m.block_max
     path_grid, goal_grid = m.path_grid, m.goal_grid
     size_y, size_x = data.shape
     block_shift = _block_shift_kernel(size_x, size_y, block_max)
+    use_reach = reach.shape[0] == size_y and reach.shape[1] == size_x
     c_o = cfg.occdist_scale
     impossible = cfg.impossible_cost
     heading_scoring = cfg.heading_scoring
     simple_attractor = cfg.simple_attractor
-    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
-    # First the poses alone (they do not depend on the costmap), with each one's trig.
-    trig = np.empty((n, 2))
-    update = np.empty(n, dtype=np.bool_)
-    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update)
     path_end, goal_end, possible = _tp_end_terms_kernel(m, cfg, traj[:n], scored)
     prune = c_o >= 0.0 and bound < math.inf
     low = _tp_cost_kernel(cfg, 0.0, path_end, goal_end, 0.0)
@@ -260,12 +241,17 @@ def _tp_rollout_kernel(
         centre = float(data[cy, cx])
         # Legality alone: nothing below the lethal cost is looked for.
         floor = max(occ, centre) if exact else 253.0
-        f = _footprint_cost_above_kernel(
-            data, block_max, block_shift, res, ox, oy, fx, fy, x, y, th, trig[k, 0], trig[k, 1],
-            floor,
-        )  # fmt: skip
-        if f < 0.0:
-            return -1.0, (OFF_MAP if f == -3.0 else COLLISION), k
+        near = float(reach[cy, cx]) if use_reach else 255.0
+        if near < 254.0 and near <= floor:
+            # no cell the outline can touch is lethal, unknown or above the floor
+            f = floor
+        else:
+            f = _footprint_cost_above_kernel(
+                data, block_max, block_shift, res, ox, oy, fx, fy, x, y, th, trig[k, 0],
+                trig[k, 1], floor,
+            )  # fmt: skip
+            if f < 0.0:
+                return -1.0, (OFF_MAP if f == -3.0 else COLLISION), k
         if exact:
             occ = max(max(occ, f), centre)
         if simple_attractor:
@@ -293,6 +279,53 @@ def _tp_rollout_kernel(
         _tp_cost_kernel(cfg, occ, path_dist, goal_dist, heading_diff),
         KEPT,
         n,
+    )
+
+
+@kernel
+def _tp_reach_rollout_kernel(
+    m: RolloutMap, cfg: RolloutConfig, reach: NDArray[np.uint8], start: F64, vel: F64,
+    sample: F64, traj: F64, trig: F64, update: NDArray[np.bool_], terms: F64, bound: float,
+) -> tuple[float, int, int]:  # fmt: skip
+    """``_tp_rollout_kernel`` with the footprint's ``reach`` (see ``_tp_check_kernel``) and
+    scratch rows ``trig``, ``update`` (at least the sample's step count)."""
+    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
+    # First the poses alone (they do not depend on the costmap), with each one's trig.
+    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update)
+    return _tp_check_kernel(m, cfg, reach, traj, trig, update, n, scored, terms, bound)
+
+
+@kernel
+def _tp_rollout_kernel(
+    m: RolloutMap,
+    cfg: RolloutConfig,
+    start: F64,
+    vel: F64,
+    sample: F64,
+    traj: F64,
+    terms: F64,
+    bound: float,
+) -> tuple[float, int, int]:
+    """generateTrajectory. Returns (cost, status, points stored in ``traj``); ``terms`` gets
+    (path_dist, goal_dist, occ_cost, heading_diff) when the rollout is legal.
+
+    ``start`` = (x, y, th), ``vel`` = odometry (vx, vy, w), ``sample`` = (vx, vy, w); ``m``
+    and ``cfg``: :mod:`.scene`. The block shift of ``m.block_max`` is read back from the shapes
+    (a global would be frozen into numba's on-disk cache of every caller).
+
+    ``bound``: the cost the caller needs beaten (``inf``: every cost is needed). Once the cost
+    is known to be at least ``bound`` (the terms known so far put into the cost expression,
+    which never decreases as the footprint cost grows), only legality is checked from there on
+    (no footprint cost below a lethal cell is looked for): a legal rollout then returns cost
+    NaN, status KEPT, and NaN as its occ_cost term. Statuses and stored points do not depend
+    on ``bound``.
+    """
+    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
+    trig = np.empty((n, 2))
+    update = np.empty(n, dtype=np.bool_)
+    no_reach = np.zeros((0, 0), dtype=np.uint8)
+    return _tp_reach_rollout_kernel(
+        m, cfg, no_reach, start, vel, sample, traj, trig, update, terms, bound
     )
 
 

@@ -16,15 +16,21 @@ from numpy.typing import NDArray
 
 from dwatune._jit import kernel
 from dwatune.planners.shared.raster import _world_to_cell_kernel
+from dwatune.planners.trajectory.footprint import _reach_max_kernel
 from dwatune.planners.trajectory.rollout import (
     DBL_MAX,
     KEPT,
+    NO_PATH,
     OSCILLATION,
     RETURNED_ESCAPE,
     RETURNED_LATERAL,
     RETURNED_SAMPLING,
     RULE,
-    _tp_rollout_kernel,
+    _tp_check_kernel,
+    _tp_cost_kernel,
+    _tp_end_terms_kernel,
+    _tp_poses_kernel,
+    _tp_steps_kernel,
 )
 from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap, SearchBuffers
 from dwatune.types import F64
@@ -68,9 +74,12 @@ def _tp_search_kernel(
 ) -> tuple[int, int, int, float]:
     """Run the search; fill the per-candidate outputs of every candidate tried.
 
-    With ``prune``, a forward or holonomic candidate (accepted only below the best cost) is
-    rolled out with the best cost as its bound (see ``_tp_rollout_kernel``): once it cannot
-    win, its footprint cost is no longer computed, and a legal one is KEPT with NaN cost.
+    Every candidate tried gets its exact status. With ``prune``, a candidate is rolled out
+    with the cost it must beat to be accepted as its bound (see ``_tp_rollout_kernel``): once
+    it cannot win, its footprint cost is no longer computed, and a legal one is KEPT with NaN
+    cost. The forward and holonomic candidates (the least cost wins, the earlier one on a tie)
+    are then rolled out from the least cost their end poses allow up, so the bound is tight
+    early; the best is the one the loop in order finds.
 
     ``stuck`` = (stuck_left, stuck_right, stuck_left_strafe, stuck_right_strafe). ``out``
     (:class:`~dwatune.planners.trajectory.scene.SearchBuffers`) gets the candidates' outcomes.
@@ -78,24 +87,111 @@ def _tp_search_kernel(
     """
     offsets, buf, status, total = out.offsets, out.buf, out.status, out.total
     terms, npts, best_traj = out.terms, out.npts, out.best_traj
+    ncand = samples.shape[0]
+    row = np.empty(4, dtype=np.float64)
+    reach = _reach_max_kernel(m.data, m.fx, m.fy, m.resolution)
+    keep = offsets[ncand - 1] > 0 if ncand > 1 else False
+    steps = np.empty(ncand, dtype=np.int64)
+    longest = 1
+    for i in range(ncand):
+        steps[i] = _tp_steps_kernel(samples[i, 0], samples[i, 1], samples[i, 2], cfg)
+        longest = max(longest, steps[i])
+    # Every rollout starts at the start pose: when it is illegal there, every candidate fails
+    # the same way at its first pose (a missing path is looked up at the first pose only
+    # without heading_scoring).
+    first = np.empty((1, 3))
+    first[0, 0], first[0, 1], first[0, 2] = start[0], start[1], start[2]
+    first_trig = np.empty((1, 2))
+    first_trig[0, 0], first_trig[0, 1] = math.cos(start[2]), math.sin(start[2])
+    first_update = np.full(1, not cfg.heading_scoring)
+    no_reach = np.zeros((0, 0), dtype=np.uint8)
+    _, st0, _ = _tp_check_kernel(
+        m,
+        cfg,
+        no_reach,
+        first,
+        first_trig,
+        first_update,
+        1,
+        0 if first_update[0] else -1,
+        row,
+        math.inf,
+    )
+    if st0 != KEPT:
+        for i in range(ncand):
+            status[i] = st0
+            total[i] = math.nan
+            terms[i, :] = math.nan
+            npts[i] = 0
+        if group[ncand - 1] == GROUP_ESCAPE:
+            return ncand, ncand - 1, RETURNED_ESCAPE, -1.0 if st0 != NO_PATH else -2.0
+        return ncand, -1, RETURNED_ESCAPE, -1.0
+
+    # The candidates' poses, each from row ``rows[i]`` of ``poses`` (those of the forward and
+    # holonomic blocks made first, to order them; the others when their turn comes).
+    rows = np.zeros(ncand + 1, dtype=np.int64)
+    for i in range(ncand):
+        rows[i + 1] = rows[i] + steps[i]
+    poses = buf if keep else np.empty((rows[ncand], 3))
+    trig = np.empty((rows[ncand], 2))
+    update = np.empty(rows[ncand], dtype=np.bool_)
+    scored = np.full(ncand, -2, dtype=np.int64)
+    nsort = 0
+    while nsort < ncand and group[nsort] <= GROUP_HOLONOMIC:
+        nsort += 1
+    low = np.full(nsort, math.inf)
+    for i in range(nsort):
+        a, b = rows[i], rows[i + 1]
+        scored[i] = _tp_poses_kernel(
+            start, vel, samples[i], cfg, steps[i], poses[a:b], trig[a:b], update[a:b]
+        )
+        if prune:
+            path_end, goal_end, possible = _tp_end_terms_kernel(m, cfg, poses[a:b], scored[i])
+            if possible:
+                low[i] = _tp_cost_kernel(cfg, 0.0, path_end, goal_end, 0.0)
+    order = np.argsort(low, kind="mergesort") if prune else np.arange(nsort)
+
     best = -1
     best_cost = -1.0
     best_vy = 0.0
     heading_dist = DBL_MAX
-    ncand = samples.shape[0]
-    row = np.empty(4, dtype=np.float64)
-    for i in range(ncand):
+    sorted_best = -1.0
+    for j in range(ncand):
+        i = order[j] if j < nsort else j
         g = group[i]
         prev = group[i - 1] if i > 0 else -1
-        if best_cost >= 0.0 and g >= GROUP_LATERAL and prev <= GROUP_IN_PLACE:
-            return i, best, RETURNED_SAMPLING, best_cost
-        if best_cost >= 0.0 and g == GROUP_ESCAPE and prev == GROUP_LATERAL:
-            return i, best, RETURNED_LATERAL, best_cost
-        traj = buf[offsets[i] :]
+        if j == nsort:
+            sorted_best = best_cost
+        if j >= nsort:
+            if best_cost >= 0.0 and g >= GROUP_LATERAL and prev <= GROUP_IN_PLACE:
+                if prune and best_cost > sorted_best:
+                    # An in-place sample replaced a lateral best at a higher cost: cost the
+                    # forward and holonomic samples left uncosted below it.
+                    for k in range(nsort):
+                        if status[k] == KEPT and math.isnan(total[k]):
+                            lo, hi = rows[k], rows[k + 1]
+                            c, _, _ = _tp_check_kernel(
+                                m, cfg, reach, poses[lo:hi], trig[lo:hi], update[lo:hi],
+                                steps[k], scored[k], row, best_cost,
+                            )  # fmt: skip
+                            total[k] = c
+                            terms[k, :] = row
+                return i, best, RETURNED_SAMPLING, best_cost
+            if best_cost >= 0.0 and g == GROUP_ESCAPE and prev == GROUP_LATERAL:
+                return i, best, RETURNED_LATERAL, best_cost
+        a, b = rows[i], rows[i + 1]
+        if scored[i] == -2:
+            scored[i] = _tp_poses_kernel(
+                start, vel, samples[i], cfg, steps[i], poses[a:b], trig[a:b], update[a:b]
+            )
         bound = math.inf
-        if prune and g <= GROUP_HOLONOMIC and best_cost >= 0.0:
-            bound = best_cost
-        cost, st, n = _tp_rollout_kernel(m, cfg, start, vel, samples[i], traj, row, bound)
+        if prune and best_cost >= 0.0 and g <= GROUP_HOLONOMIC:
+            # an earlier candidate wins a tie
+            bound = best_cost if i > best else np.nextafter(best_cost, math.inf)
+        cost, st, n = _tp_check_kernel(
+            m, cfg, reach, poses[a:b], trig[a:b], update[a:b], steps[i], scored[i], row, bound
+        )
+        traj = poses[a:b]
         npts[i] = n
         if st != KEPT:
             status[i] = st
@@ -109,7 +205,9 @@ def _tp_search_kernel(
         if g == GROUP_ESCAPE:
             accept = True
         elif g <= GROUP_HOLONOMIC:
-            accept = cost >= 0.0 and (cost < best_cost or best_cost < 0.0)
+            accept = cost >= 0.0 and (
+                best_cost < 0.0 or cost < best_cost or (cost == best_cost and i < best)
+            )
         elif cost >= 0.0:
             w = raw_w[i]
             vy = samples[i, 1]
