@@ -17,7 +17,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.shared.bfs import LazyGrids
 from dwatune.planners.shared.raster import _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
@@ -169,6 +168,74 @@ def _propagate_kernel(
     return dist.reshape((size_y, size_x))
 
 
+@kernel
+def _bfs_kernel(
+    data: NDArray[np.uint8], within_robot: NDArray[np.bool_], use_within: bool, seeds_mx: I64,
+    seeds_my: I64,
+) -> F64:  # fmt: skip
+    """MapGrid's FIFO breadth-first search from seeds all at 0, run to its end in one pass.
+
+    A cell is final when first reached (every seed is at 0), so each one enters the FIFO once;
+    a reached cell that blocks holds N and is not expanded, a cell never reached N + 1.
+    """
+    size_y, size_x = data.shape
+    total = size_x * size_y
+    obstacle = float(total)
+    dist = np.full(total, obstacle + 1.0)
+    marked = np.zeros(total, dtype=np.bool_)
+    stop = np.empty(total, dtype=np.bool_)
+    flat = data.ravel()
+    for c in range(total):
+        stop[c] = flat[c] >= 253
+    if use_within:
+        inside = within_robot.ravel()
+        for c in range(total):
+            stop[c] = stop[c] and not inside[c]
+    queue = np.empty(total, dtype=np.int64)
+    tail = 0
+    for s in range(seeds_mx.shape[0]):
+        c = seeds_my[s] * size_x + seeds_mx[s]
+        if not marked[c]:
+            marked[c] = True
+            dist[c] = 0.0
+            queue[tail] = c
+            tail += 1
+    head = 0
+    while head < tail:
+        c = queue[head]
+        head += 1
+        cy = c // size_x
+        cx = c - cy * size_x
+        nv = dist[c] + 1.0
+        for d in range(4):
+            if d == 0:
+                if cx == 0:
+                    continue
+                n = c - 1
+            elif d == 1:
+                if cx == size_x - 1:
+                    continue
+                n = c + 1
+            elif d == 2:
+                if cy == 0:
+                    continue
+                n = c - size_x
+            else:
+                if cy == size_y - 1:
+                    continue
+                n = c + size_x
+            if marked[n]:
+                continue
+            marked[n] = True
+            if stop[n]:
+                dist[n] = obstacle
+                continue
+            dist[n] = nv
+            queue[tail] = n
+            tail += 1
+    return dist.reshape((size_y, size_x))
+
+
 def densify_plan(plan: F64, resolution: float) -> F64:
     """Return ``plan`` (K, 3) with points inserted where neighbours are more than ``resolution``
     apart: ``ceil(d / res) - 1`` evenly spaced points taking the later point's yaw.
@@ -215,10 +282,7 @@ def propagate_distances(
         raise ValueError(msg)
     w, use = _within(costmap, within_robot)
     if bool(np.all(val == 0.0)):
-        blocked = costmap.data >= 253
-        if use:
-            blocked &= ~w
-        return LazyGrids.search(blocked, [np.stack([mx, my], axis=1)]).full(0)
+        return _bfs_kernel(np.ascontiguousarray(costmap.data), w, use, mx, my)
     return _propagate_kernel(costmap.data, w, use, mx, my, val)
 
 
