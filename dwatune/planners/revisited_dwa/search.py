@@ -17,12 +17,11 @@ from numpy.typing import NDArray
 
 from dwatune._jit import kernel
 from dwatune.planners.shared.raster import _block_max_kernel
-from dwatune.planners.trajectory.footprint import BLOCK_SHIFT, _reach_max_kernel
+from dwatune.planners.trajectory.footprint import BLOCK_SHIFT
 from dwatune.planners.trajectory.rollout import (
     KEPT,
     NO_PATH,
     _tp_bound_kernel,
-    _tp_reach_rollout_kernel,
     _tp_rollout_kernel,
     _tp_steps_all_kernel,
 )
@@ -87,11 +86,10 @@ def _revisited_search_kernel(
                 if moving[i]:
                     status[i] = st
             return -1, -1.0
-    longest = buf.shape[0]
-    trig = np.empty((longest, 2))
-    update = np.empty(longest, dtype=np.bool_)
-    reach = _reach_max_kernel(m.data, m.fx, m.fy, m.resolution)
     if prune:
+        longest = buf.shape[0]
+        trig = np.empty((longest, 2))
+        update = np.empty(longest, dtype=np.bool_)
         for i in range(nsamp):
             if moving[i]:
                 low[i] = _tp_bound_kernel(m, cfg, start, vel, samples[i], buf, trig, update)
@@ -115,9 +113,7 @@ def _revisited_search_kernel(
                 # an earlier sample wins a tie
                 bound = best_cost if i > best else np.nextafter(best_cost, math.inf)
         traj = buf[offsets[i] :]
-        cost, st, n = _tp_reach_rollout_kernel(
-            m, cfg, reach, start, vel, samples[i], traj, trig, update, row, bound
-        )
+        cost, st, n = _tp_rollout_kernel(m, cfg, start, vel, samples[i], traj, row, bound)
         npts[i] = n
         status[i] = st
         if st != KEPT:
