@@ -27,8 +27,6 @@ from dwatune.planners.trajectory.rollout import (
     RETURNED_SAMPLING,
     RULE,
     _tp_check_kernel,
-    _tp_cost_kernel,
-    _tp_end_terms_kernel,
     _tp_poses_kernel,
     _tp_steps_kernel,
 )
@@ -77,9 +75,8 @@ def _tp_search_kernel(
     Every candidate tried gets its exact status. With ``prune``, a candidate is rolled out
     with the cost it must beat to be accepted as its bound (see ``_tp_rollout_kernel``): once
     it cannot win, its footprint cost is no longer computed, and a legal one is KEPT with NaN
-    cost. The forward and holonomic candidates (the least cost wins, the earlier one on a tie)
-    are then rolled out from the least cost their end poses allow up, so the bound is tight
-    early; the best is the one the loop in order finds.
+    cost (in the loop's order, each against the best before it: tests/test_trajectory.py
+    checks that).
 
     ``stuck`` = (stuck_left, stuck_right, stuck_left_strafe, stuck_right_strafe). ``out``
     (:class:`~dwatune.planners.trajectory.scene.SearchBuffers`) gets the candidates' outcomes.
@@ -128,7 +125,7 @@ def _tp_search_kernel(
         return ncand, -1, RETURNED_ESCAPE, -1.0
 
     # The candidates' poses, each from row ``rows[i]`` of ``poses`` (those of the forward and
-    # holonomic blocks made first, to order them; the others when their turn comes).
+    # holonomic blocks made first; the others when their turn comes).
     rows = np.zeros(ncand + 1, dtype=np.int64)
     for i in range(ncand):
         rows[i + 1] = rows[i] + steps[i]
@@ -139,17 +136,13 @@ def _tp_search_kernel(
     nsort = 0
     while nsort < ncand and group[nsort] <= GROUP_HOLONOMIC:
         nsort += 1
-    low = np.full(nsort, math.inf)
     for i in range(nsort):
         a, b = rows[i], rows[i + 1]
         scored[i] = _tp_poses_kernel(
             start, vel, samples[i], cfg, steps[i], poses[a:b], trig[a:b], update[a:b]
         )
-        if prune:
-            path_end, goal_end, possible = _tp_end_terms_kernel(m, cfg, poses[a:b], scored[i])
-            if possible:
-                low[i] = _tp_cost_kernel(cfg, 0.0, path_end, goal_end, 0.0)
-    order = np.argsort(low, kind="mergesort") if prune else np.arange(nsort)
+    # in the loop's order: each one pruned against the best before it
+    order = np.arange(nsort)
 
     best = -1
     best_cost = -1.0
