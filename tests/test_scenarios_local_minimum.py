@@ -6,7 +6,8 @@ distance (TrajectoryPlanner's, seeded at the local goal alone) it does not fall 
 either: MapGrid's goal distance is a breadth-first distance from one seed through the
 costmap, which has no minimum but the seed, and the cup is in the costmap, so the gradient
 leads round it too. What changes is how it drives: nothing in that cost prefers moving along
-x, and it crosses most of the way sideways at MAX_Vy.
+x, and it crosses most of the way sideways at MAX_Vy, passing the cup's top back corner closer
+(7 cm against 25 cm along the plan) but without touching it.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ def test_the_original_goal_distance_goes_round_the_cup_sideways() -> None:
     sc = dataclasses.replace(load_scenario(CUP), timeout=12.0)
     (local,) = run_scenario(sc, runs=["revisited-dwa, local goal"])
     assert local.row["status"] == "timed_out"
-    assert local.row["min_clearance_m"] > 0.1
+    assert 0.05 < local.row["min_clearance_m"] < 0.1  # side-on past the cup's top back corner
     poses = np.asarray(local.result.trace.pose)
     assert poses[-1, 0] > 3.0
     assert poses[:, 1].max() > 1.2

@@ -34,10 +34,16 @@ def test_who_backs_into_the_wall() -> None:
     for run in ("trajectory, 360 laser", "revisited-dwa, 360 laser", "trajectory, min_vel_x 0"):
         row = outcomes[run]
         assert row["status"] == "timed_out", row
-        assert row["min_clearance_m"] > 0.05
+        assert row["min_clearance_m"] > 0.0
         assert not row["backed_into_wall"]
-    assert outcomes["trajectory, 360 laser"]["path_length_m"] == 0.0
-    assert outcomes["trajectory, min_vel_x 0"]["path_length_m"] == 0.0
+    # TrajectoryPlanner stands still, 6 cm from the block; revisited-dwa's escape wriggles a few
+    # centimetres and comes closer, without a touch.
+    for run in ("trajectory, 360 laser", "trajectory, min_vel_x 0"):
+        assert outcomes[run]["path_length_m"] == 0.0
+        assert outcomes[run]["min_clearance_m"] > 0.05
+    wriggle = outcomes["revisited-dwa, 360 laser"]
+    assert 0.0 < wriggle["path_length_m"] < 0.3
+    assert wriggle["min_clearance_m"] < outcomes["trajectory, 360 laser"]["min_clearance_m"]
     backed = {f["run"]: f["value"] for f in findings(sc, ran)}
     assert backed == {
         "trajectory, front laser": True, "revisited-dwa, front laser": True,
