@@ -41,10 +41,14 @@ from dwatune.planners.revisited_dwa.window import (
 from dwatune.planners.shared.footprint_cost import footprint_cells
 from dwatune.planners.shared.grids import densify_plan, goal_distance_grid, path_distance_grid
 from dwatune.planners.trajectory.candidates import quat_yaw
-from dwatune.planners.trajectory.cycle import ControlCycle, SearchInput, SearchOutcome
+from dwatune.planners.trajectory.cycle import (
+    ControlCycle,
+    CyclePlanner,
+    SearchInput,
+    SearchOutcome,
+)
 from dwatune.planners.trajectory.planner import as_float32
 from dwatune.planners.trajectory.scene import RolloutConfig, rollout_config
-from dwatune.planners.trajectory.state import TPState
 from dwatune.types import F64, Decision, PlannerInput, SampleSet
 
 GOAL_DISTANCES = ("along_plan", "local_goal")
@@ -182,7 +186,7 @@ class RevisitedSearch:
         )
 
 
-class RevisitedDWAPlanner:
+class RevisitedDWAPlanner(CyclePlanner):
     """Revisited DWA (Algorithm 5.4) behind TrajectoryPlannerROS's control cycle.
 
     ``plan`` returns mode ``"sampling"`` (with every sample of the loop in ``samples``, group
@@ -213,23 +217,6 @@ class RevisitedDWAPlanner:
         # The chapter's planner has one rotation limit: rotate-to-goal uses it too.
         top = max(abs(p.max_vel_theta), abs(p.min_vel_theta))
         self._cycle = ControlCycle(p, found, self._h, top)
-
-    @property
-    def state(self) -> TPState:
-        """The oscillation, escape and goal-approach state between cycles."""
-        return self._cycle.state
-
-    def get_state(self) -> dict[str, Any]:
-        """Return the oscillation, escape and goal-approach state as JSON values."""
-        return self._cycle.state.to_dict()
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state from :meth:`get_state`."""
-        self._cycle.state = TPState.from_dict(state)
-
-    def plan(self, inp: PlannerInput) -> Decision:
-        """Run one control cycle (see the class docstring)."""
-        return self._cycle.step(inp)
 
     def describe(
         self, inp: PlannerInput | None = None, decision: Decision | None = None

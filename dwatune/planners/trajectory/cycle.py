@@ -238,3 +238,27 @@ class ControlCycle:
         if cost >= 0.0:
             return Decision(np.array([0.0, 0.0, w]), DecisionStatus.OK, "rotate_to_goal", cost)
         return Decision(_ZERO.copy(), DecisionStatus.NO_VALID_TRAJECTORY, "rotate_to_goal")
+
+
+class CyclePlanner:
+    """What a planner built on a :class:`ControlCycle` answers through it: the state between
+    cycles (also as JSON values) and one control cycle a tick."""
+
+    _cycle: ControlCycle
+
+    @property
+    def state(self) -> TPState:
+        """The oscillation, escape and goal-approach state between cycles."""
+        return self._cycle.state
+
+    def get_state(self) -> dict[str, Any]:
+        """Return the oscillation, escape and goal-approach state as JSON values."""
+        return self._cycle.state.to_dict()
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from :meth:`get_state`."""
+        self._cycle.state = TPState.from_dict(state)
+
+    def plan(self, inp: PlannerInput) -> Decision:
+        """Run one control cycle: one computeVelocityCommands of the ROS wrapper."""
+        return self._cycle.step(inp)

@@ -10,7 +10,7 @@ float32 (an Eigen::Vector3f); so does this planner.
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
@@ -26,14 +26,18 @@ from dwatune.planners.trajectory.candidates import (
     quat_yaw,
     sampling_window,
 )
-from dwatune.planners.trajectory.cycle import ControlCycle, SearchInput, SearchOutcome
+from dwatune.planners.trajectory.cycle import (
+    ControlCycle,
+    CyclePlanner,
+    SearchInput,
+    SearchOutcome,
+)
 from dwatune.planners.trajectory.describe import trajectory_description
 from dwatune.planners.trajectory.footprint import BLOCK_SHIFT
 from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.planners.trajectory.rollout import RETURNED_ESCAPE, RETURNED_LATERAL, step_counts
 from dwatune.planners.trajectory.scene import SearchBuffers, rollout_config, rollout_map
 from dwatune.planners.trajectory.search import GROUP_NAMES, _tp_search_kernel
-from dwatune.planners.trajectory.state import TPState
 from dwatune.types import F64, Decision, PlannerInput, SampleSet
 
 
@@ -143,7 +147,7 @@ class TrajectorySearch:
         )
 
 
-class TrajectoryPlanner:
+class TrajectoryPlanner(CyclePlanner):
     """base_local_planner's TrajectoryPlanner behind TrajectoryPlannerROS.
 
     Every candidate's rollout stops at its first illegal pose, as the original's does. Without
@@ -172,23 +176,6 @@ class TrajectoryPlanner:
         search = TrajectorySearch(p, config.footprint.vertices, self._h, keep_rollouts)
         # The wrapper bounds rotate-to-goal by its own max_rotational_vel, not max_vel_theta.
         self._cycle = ControlCycle(p, search, self._h, p.max_rotational_vel)
-
-    @property
-    def state(self) -> TPState:
-        """The oscillation, escape and goal-approach state between cycles."""
-        return self._cycle.state
-
-    def get_state(self) -> dict[str, Any]:
-        """Return the oscillation, escape and goal-approach state as JSON values."""
-        return self._cycle.state.to_dict()
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state from :meth:`get_state`."""
-        self._cycle.state = TPState.from_dict(state)
-
-    def plan(self, inp: PlannerInput) -> Decision:
-        """Run one computeVelocityCommands."""
-        return self._cycle.step(inp)
 
     def describe(
         self, inp: PlannerInput | None = None, decision: Decision | None = None
