@@ -206,6 +206,19 @@ def test_fast_decoders_are_used_and_agree_with_rosbags(recording, fmt):
         assert np.array_equal(a.scans[0].origin, b.scans[0].origin)
 
 
+def test_recordings_with_the_same_definitions_share_one_typestore(tmp_path, fmt):
+    from dwatune.recording.source import distro_store, open_source
+
+    noetic = dict(distro_store("noetic").fielddefs)
+    first = scenario.write(tmp_path / f"a{scenario.SUFFIX[fmt]}", fmt)
+    second = scenario.write(tmp_path / f"b{scenario.SUFFIX[fmt]}", fmt)
+    with open_source([first]) as a, open_source([second]) as b:
+        assert a.typestore is b.typestore
+        assert all(a.fast_decoder(t) is not None for t in ("/odom", "/tf"))
+    # the fast decoders' reference store is separate: the shared distro store never changes
+    assert dict(distro_store("noetic").fielddefs) == noetic
+
+
 def test_two_scanners_both_move_into_odom(tmp_path):
     from dwatune.recording.writer import RecordingWriter
 

@@ -132,7 +132,6 @@ class Source:
     _reader: AnyReader | None = None
     _mcap: Any = None
     _connections: dict[str, list[Connection]] = field(default_factory=dict)
-    _reference: Typestore | None = None
 
     def __enter__(self) -> Source:
         return self
@@ -181,12 +180,7 @@ class Source:
         if decoder is None or not meta.decodes:
             return None
         ros1 = not self._cdr
-        if self._reference is None:
-            self._reference = distro_store("noetic" if ros1 else "humble")
-            if ros1:
-                tf_def = get_types_from_msg(ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage")
-                self._reference.register(tf_def)
-        reference = self._reference
+        reference = _reference_store(ros1)
         version = 1 if ros1 else 2
         mine = self.typestore.generate_msgdef(meta.msgtype, ros_version=version)
         if mine != reference.generate_msgdef(meta.msgtype, ros_version=version):
@@ -212,8 +206,10 @@ class Source:
             raise RecordingError(msg) from err
 
 
+@functools.cache
 def distro_store(distro: str) -> Typestore:
-    """Return the rosbags typestore of a ROS distribution (``humble``, ``noetic``, ...).
+    """Return the rosbags typestore of a ROS distribution (``humble``, ``noetic``, ...), one
+    object per distribution and never changed.
 
     Raises:
         RecordingError: The distribution is unknown.
@@ -305,15 +301,40 @@ def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
         raise
 
 
+@functools.cache
+def _reference_store(ros1: bool) -> Typestore:
+    """The standard definitions a fast decoder was written for: humble's, or noetic's with
+    tf2_msgs/TFMessage (a store of its own, so rosbags' shared noetic store is never changed)."""
+    if not ros1:
+        return distro_store("humble")
+    store = get_typestore(Stores.EMPTY)
+    store.register(dict(distro_store("noetic").fielddefs))
+    store.register(get_types_from_msg(ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage"))
+    return store
+
+
+# Building a store generates a class per type (about 0.15 s for a distro's 440), so recordings
+# with the same definitions share one; stores are only read once built. Each entry holds its
+# fallback, so the id in its key cannot be reused by another object.
+_MERGED: dict[tuple[str, int], tuple[Typestore, Typestore]] = {}
+
+
 def _merged_store(own: Typestore | None, fallback: Typestore) -> tuple[Typestore, str]:
     """A typestore with ``own``'s definitions and ``fallback``'s for the types it lacks, and
     where its definitions came from."""
+    origin = "distro" if own is None else "recording"
+    own_defs = dict(own.fielddefs) if own is not None else {}
+    key = (repr(sorted(own_defs.items())), id(fallback))
+    if key in _MERGED:
+        return _MERGED[key][0], origin
     store = get_typestore(Stores.EMPTY)
-    if own is not None:
-        store.register(dict(own.fielddefs))
+    store.register(own_defs)
     missing = {k: v for k, v in fallback.fielddefs.items() if k not in store.fielddefs}
     store.register(missing)
-    return store, "distro" if own is None else "recording"
+    if len(_MERGED) >= 16:
+        del _MERGED[next(iter(_MERGED))]
+    _MERGED[key] = (store, fallback)
+    return store, origin
 
 
 def _topic_table(
