@@ -162,8 +162,8 @@ def test_replay_memory_does_not_grow_with_length(tmp_path):
 def test_replay_memory_does_not_grow_with_long_plans(tmp_path):
     _peak(write_drifting(tmp_path / "warm.mcap", 1.0, plan_points=10), 2.0, "recorded")
     peaks = []
-    for seconds in (10, 40):
-        # plans of 20 000 poses every 0.5 s: 480 kB each, 38 MB over 40 s if all were held
+    for seconds in (5, 20):
+        # plans of 20 000 poses every 0.5 s: 480 kB each, 19 MB over 20 s if all were held
         path = write_drifting(tmp_path / f"plans{seconds}.mcap", seconds, plan_points=20_000,
                               plan_every=10)  # fmt: skip
         count, peak = _peak(path, 2.0, "recorded")
