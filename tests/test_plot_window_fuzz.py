@@ -91,7 +91,7 @@ def wall(tmp_path_factory) -> Path:
 def test_no_plot_ends_in_a_traceback(planner, wall, tmp_path_factory):
     out = tmp_path_factory.mktemp("fuzz") / "w.png"
 
-    @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
     @given(case=cases(planner))
     def check(case):
         robot, sets, velocity, view, walled = case

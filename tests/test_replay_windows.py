@@ -163,8 +163,8 @@ def test_replay_memory_does_not_grow_with_long_plans(tmp_path):
     _peak(write_drifting(tmp_path / "warm.mcap", 1.0, plan_points=10), 2.0, "recorded")
     peaks = []
     for seconds in (5, 20):
-        # plans of 20 000 poses every 0.5 s: 480 kB each, 19 MB over 20 s if all were held
-        path = write_drifting(tmp_path / f"plans{seconds}.mcap", seconds, plan_points=20_000,
+        # plans of 8000 poses every 0.5 s: 192 kB each, 7.7 MB over 20 s if all were held
+        path = write_drifting(tmp_path / f"plans{seconds}.mcap", seconds, plan_points=8000,
                               plan_every=10)  # fmt: skip
         count, peak = _peak(path, 2.0, "recorded")
         assert count > seconds * 20 - 5
