@@ -42,6 +42,7 @@ def _spec(
     set_: list[str],
     grid: list[str],
     given: dict[str, Any],
+    scenarios: list[str],
 ) -> SweepSpec:
     """The sweep's spec: the ``--config`` file's values, then the command line's over them."""
     from dwatune.cli import _options as o
@@ -79,17 +80,26 @@ def _spec(
         sets=tuple(set_ or [str(s) for s in doc.get("set", [])]),
         objective=pick("objective", DEFAULT_OBJECTIVE),
         options=options,
+        scenarios=tuple(scenarios or [str(s) for s in doc.get("scenarios", [])]),
     )
 
 
 def _plan_line(sweep: Sweep, pending: int, skipped: int, where: str) -> str:
     shared = "each recording opened and decoded once per worker"
     per = "tick frames and costmaps per configuration"
-    if sweep.costmap_swept:
+    what = "recordings"
+    if sweep.spec.scenarios:
+        shared, per, what = (
+            "the simulator and planners loaded once per worker",
+            "every run",
+            "worlds",
+        )
+        per += " simulated in closed loop"
+    elif sweep.costmap_swept:
         per += " (a local_costmap key is swept, so each configuration builds its own)"
     done = f", {skipped} already done" if skipped else ""
     return (
-        f"sweep: {len(sweep.configs)} configurations x {len(sweep.recording_names)} recordings = "
+        f"sweep: {len(sweep.configs)} configurations x {len(sweep.recording_names)} {what} = "
         f"{len(sweep.tasks)} runs{done}; {pending} to run on {where}; shared: {shared}; {per}"
     )
 
@@ -176,6 +186,14 @@ def command(
     keep_ticks: Annotated[
         bool, typer.Option("--keep-ticks", help="Keep each run's per-tick table in DIR/ticks/.")
     ] = False,
+    scenarios: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--scenarios",
+            help="Map scenarios instead of recordings: barn:DIR[:WORLDS] (a BARN-layout folder, "
+            "worlds by position as bench barn --worlds); each run simulated in closed loop.",
+        ),
+    ] = None,
 ) -> None:
     """Run every configuration over every recording; rank them and say which keys matter."""
     with user_errors(ctx):
@@ -191,7 +209,14 @@ def command(
         }
         given.update({"from": from_s, "to": to_s, "plan": plan, "costmap": costmap})
         spec = _spec(
-            config, recordings or [], planner or [], profile or [], set_ or [], grid or [], given
+            config,
+            recordings or [],
+            planner or [],
+            profile or [],
+            set_ or [],
+            grid or [],
+            given,
+            scenarios or [],
         )
         # Started once the cheap checks passed: the workers start up (and prepare the
         # recordings) while the recordings are checked.
@@ -200,7 +225,7 @@ def command(
             sweep = plan_sweep(
                 spec, before_open=lambda: started.append(start_workers(spec, jobs, scheduler))
             )
-            parse_objective(spec.objective, _metric_names(sweep))
+            parse_objective(sweep.spec.objective, _metric_names(sweep))
             _run(sweep, out, jobs, scheduler, resume, keep_ticks, started[0])
         finally:
             for workers in started:
@@ -210,9 +235,11 @@ def command(
 
 def _metric_names(sweep: Sweep) -> list[str]:
     """Names an objective may use: the columns every run's row has."""
+    from dwatune.sweep import scenarios
     from dwatune.sweep.runner import METRICS
 
-    return [*METRICS, *(a.key for a in sweep.axes)]
+    metrics = scenarios.METRICS if sweep.spec.scenarios else METRICS
+    return [*metrics, *(a.key for a in sweep.axes)]
 
 
 def _run(

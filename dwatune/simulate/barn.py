@@ -3,23 +3,25 @@ world's ``name``, ``map``, ``start`` ``[x, y, yaw]``, ``goal`` ``[x, y]``, ``pat
 
 The benchmark's rules: a run succeeds once the robot is within 1 m of the goal, fails on a
 collision, times out after 100 s. Each world's run is the plain function :func:`run_world`
-of a picklable :class:`WorldJob`, so any executor (local processes here) can run it.
+of a picklable :class:`BarnWorld`; the sweep's executors run them
+(:mod:`dwatune.sweep.scenarios`), and ``dwatune bench barn`` is a sweep of one configuration.
 """
 
 from __future__ import annotations
 
 import math
-import multiprocessing
 import statistics
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from dwatune.errors import DwatuneError, UsageError
+
+if TYPE_CHECKING:
+    from dwatune.profiles import Profile
 
 GOAL_RADIUS_M = 1.0
 TIME_LIMIT_S = 100.0
@@ -30,8 +32,10 @@ CSV_COLUMNS = (
 
 
 @dataclass(frozen=True, slots=True)
-class WorldJob:
-    """One run of one world (picklable)."""
+class BarnWorld:
+    """One run of one world of a BARN folder (picklable): what the simulation needs of it.
+    ``run`` is the run's index on that world; run k draws its realism noise from the profile's
+    seed plus k, so that repeated runs differ when a realism knob is on."""
 
     folder: str
     name: str
@@ -39,10 +43,12 @@ class WorldJob:
     start: tuple[float, float, float]
     goal: tuple[float, float]
     path_length: float
-    planner: str
-    profiles: tuple[str, ...]
-    sets: tuple[str, ...]
     run: int = 0
+
+    @property
+    def map_path(self) -> Path:
+        """The world's map_server ``map.yaml``."""
+        return Path(self.folder) / self.map_file
 
 
 def load_scenarios(folder: Path) -> list[dict[str, Any]]:
@@ -83,22 +89,16 @@ def select(worlds: Sequence[dict[str, Any]], spec: str) -> list[dict[str, Any]]:
     return chosen
 
 
-def jobs_for(
-    folder: Path, worlds: Sequence[dict[str, Any]], planner: str, profiles: Sequence[Path],
-    sets: Sequence[str], runs: int,
-) -> list[WorldJob]:  # fmt: skip
-    """One job per world and run."""
+def worlds_of(folder: Path, worlds: Sequence[dict[str, Any]], runs: int) -> list[BarnWorld]:
+    """One entry per world and run, in the folder's order (a world's runs together)."""
     return [
-        WorldJob(
+        BarnWorld(
             str(folder),
             str(w["name"]),
             str(w["map"]),
             (float(w["start"][0]), float(w["start"][1]), float(w["start"][2])),
             (float(w["goal"][0]), float(w["goal"][1])),
             float(w.get("path_length", math.nan)),
-            planner,
-            tuple(str(p) for p in profiles),
-            tuple(sets),
             run,
         )
         for w in worlds
@@ -106,47 +106,54 @@ def jobs_for(
     ]
 
 
-def run_world(job: WorldJob) -> dict[str, Any]:
-    """One world's run under the benchmark's rules: a CSV row (:data:`CSV_COLUMNS`); a world
-    that cannot run (bad map, no path) gives status ``error`` with the reason."""
+def run_world(
+    world: BarnWorld, planner: str, profiles: Sequence[str], sets: Sequence[str],
+    profile: Profile[Any] | None = None,
+) -> dict[str, Any]:  # fmt: skip
+    """One world's run under the benchmark's rules with ``planner`` and its profile (``profile``
+    resolved already, else from ``profiles`` and ``sets``): a row of :data:`CSV_COLUMNS` plus
+    the outcome's other figures and the mean planning time per tick (``plan_ms_mean``). A run
+    that cannot start (a start or goal in an obstacle, no path, a map that does not load) has
+    status ``error`` and the reason; the benchmark counts it as a failure (score 0)."""
     from dwatune.simulate.run import run_simulation
     from dwatune.simulate.world import load_map
 
-    row: dict[str, Any] = {"world": job.name, "run": job.run}
+    row: dict[str, Any] = {"world": world.name, "run": world.run}
     try:
-        world = load_map(Path(job.folder) / job.map_file)
-        reference = job.path_length if math.isfinite(job.path_length) else None
+        grid = load_map(world.map_path)
+        reference = world.path_length if math.isfinite(world.path_length) else None
         result = run_simulation(
-            world, job.start, job.goal, job.planner, job.profiles, job.sets, TIME_LIMIT_S,
-            reference_length_m=reference, goal_radius_m=GOAL_RADIUS_M,
+            grid, world.start, world.goal, planner, profiles, sets, TIME_LIMIT_S,
+            reference_length_m=reference, goal_radius_m=GOAL_RADIUS_M, run=world.run,
+            resolved=profile,
         )  # fmt: skip
     except DwatuneError as err:
         nan = math.nan
         row.update(status="error", time_s=nan, path_length_m=nan, min_clearance_m=nan)
         row.update(recoveries=0, barn_score=0.0, reason=str(err))
         return row
-    o = result.outcome
-    row.update(
-        status=o.status, time_s=o.time_s, path_length_m=o.path_length_m,
-        min_clearance_m=o.min_clearance_m, recoveries=o.recoveries, barn_score=o.barn_score,
-        reason=o.reason,
-    )  # fmt: skip
+    outcome = result.outcome.as_dict()
+    row.update(outcome, status=outcome.pop("status"))
+    ticks = max(1, result.outcome.ticks)
+    row["plan_ms_mean"] = 1e3 * result.timings.get("planning", math.nan) / ticks
     return row
 
 
-def run_jobs(
-    jobs: Sequence[WorldJob], processes: int, on_row: Callable[[dict[str, Any]], None]
-) -> None:
-    """Run ``jobs`` on ``processes`` spawned local processes (in this one for 1), calling
-    ``on_row`` with each row as it finishes."""
-    if processes <= 1:
-        for job in jobs:
-            on_row(run_world(job))
-        return
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(processes, mp_context=context) as pool:
-        for future in as_completed([pool.submit(run_world, job) for job in jobs]):
-            on_row(future.result())
+def csv_row(row: dict[str, Any], world: BarnWorld) -> dict[str, Any]:
+    """A sweep's row of ``world`` (:mod:`dwatune.sweep.scenarios`) as a row of the benchmark's
+    CSV: the outcome as its status; a run that broke (an ``error`` row of the sweep: a defect,
+    or its worker lost) is an ``error`` with the sweep's reason."""
+    nan = math.nan
+    out: dict[str, Any] = {"world": world.name, "run": world.run}
+    if row.get("status") != "ok":
+        out.update(status="error", time_s=nan, path_length_m=nan, min_clearance_m=nan)
+        out.update(recoveries=0, barn_score=0.0, reason=row.get("error", ""))
+        return out
+    for key in CSV_COLUMNS[3:]:
+        value = row.get(key)
+        out[key] = nan if value is None else value
+    out["status"] = row["outcome"]
+    return out
 
 
 def summary(rows: Sequence[dict[str, Any]]) -> dict[str, float]:

@@ -201,6 +201,8 @@ def run_simulation(
     goal_radius_m: float | None = None,
     record: Path | None = None,
     laser: LaserSpec | None = None,
+    run: int = 0,
+    resolved: Profile[Any] | None = None,
 ) -> SimulationResult:
     """Drive ``planner_name`` with ``profile`` files (and ``--set`` overrides) from ``start``
     ``[x, y, yaw]`` to ``goal`` ``[x, y]`` or ``[x, y, yaw]`` (map frame) in ``world``.
@@ -209,12 +211,15 @@ def run_simulation(
     every recovery off. With ``goal_radius_m`` the run also succeeds once the true pose is that
     close to the goal at a control tick (BARN's rule). ``record`` (``.bag`` or ``.mcap``)
     writes the run as a recording (:mod:`dwatune.simulate.record`). ``laser`` replaces the
-    laser of the profile's ``dwatune:`` block when that has none. Raises PlacementError for a
-    start or goal off the map or in an obstacle, NoPathError when the global planner finds no
-    path, RecordingError when ``record`` cannot be written, all before any step.
+    laser of the profile's ``dwatune:`` block when that has none. ``run`` is added to the
+    realism seed (repeated runs of one world differ). ``resolved`` is the planner's profile
+    already resolved from ``profile`` and ``sets`` (a sweep's configuration). Raises
+    PlacementError for a start or goal off the map or in an obstacle, NoPathError when the
+    global planner finds no path, RecordingError when ``record`` cannot be written, all before
+    any step.
     """
     cls = load_planner(planner_name)
-    prof = resolve_profile(cls.Params, list(profile), list(sets))
+    prof = resolved or resolve_profile(cls.Params, list(profile), list(sets))
     config = sim_config(list(profile), prof.params)
     if laser is not None and not config.laser_set:
         config = replace(config, laser=replace(laser, scan_noise=config.laser.scan_noise))
@@ -239,7 +244,7 @@ def run_simulation(
         loop = Loop(
             world, prof, replace(config, base=spec),
             Engine.build(cls, prof, scan_costmaps(prof), SIM_START_NS),
-            Base(spec, start_pose, np.random.default_rng(config.seed)),
+            Base(spec, start_pose, np.random.default_rng(config.seed + run)),
             Published(config.laser, writer if isinstance(writer, RecordingWriter) else None),
             gcm, navfn, goal_pose,
         )  # fmt: skip

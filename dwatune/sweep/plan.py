@@ -14,7 +14,7 @@ import hashlib
 import json
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +26,7 @@ from dwatune.profiles import Profile
 from dwatune.recording.identity import RecordingFiles
 from dwatune.replay import ReplayOptions
 from dwatune.replay.results import profile_dict
+from dwatune.sweep import scenarios as scenario_inputs
 from dwatune.sweep.grid import Axis, configurations, parse_axis, set_value
 from dwatune.sweep.runner import Task, recording_name
 
@@ -55,11 +56,22 @@ class SweepSpec:
     sets: tuple[str, ...] = ()
     objective: str = DEFAULT_OBJECTIVE
     options: ReplayOptions = field(default_factory=ReplayOptions)
+    scenarios: tuple[str, ...] = ()
+    """Map scenarios instead of recordings (``barn:DIR[:WORLDS]``, :mod:`.scenarios`), each
+    world run ``scenario_runs`` times."""
+    scenario_runs: int = 1
 
     def definition(self) -> dict[str, Any]:
         """The sweep's definition, JSON-ready (the manifest's; it fixes the fingerprint)."""
         o = self.options
+        # Only a scenario sweep says so: a recording sweep's fingerprint stays as it was.
+        scenarios = (
+            {"scenarios": list(self.scenarios), "scenario_runs": self.scenario_runs}
+            if self.scenarios
+            else {}
+        )
         return {
+            **scenarios,
             "planners": [{"name": p.name, "profiles": list(p.profiles)} for p in self.planners],
             "recordings": [list(r) for r in self.recordings],
             "grid": list(self.grid),
@@ -107,7 +119,7 @@ def load_config(path: Path) -> dict[str, Any]:
         msg = f"--config {path}: expected a mapping (planner:, recordings:, grid:, ...)"
         raise UsageError(msg)
     known = {"planner", "planners", "profiles", "recordings", "grid", "zip", "random", "seed"}
-    known |= {"set", "objective", "from", "to", "plan", "costmap"}
+    known |= {"set", "objective", "from", "to", "plan", "costmap", "scenarios"}
     unknown = sorted(set(doc) - known)
     if unknown:
         near = difflib.get_close_matches(unknown[0], sorted(known), n=1)
@@ -124,6 +136,9 @@ def load_config(path: Path) -> dict[str, Any]:
     for key in ("profiles", "recordings"):
         if key in out:
             out[key] = [rel(p) for p in _as_list(out[key])]
+    if "scenarios" in out:
+        kinds = [str(s).partition(":") for s in _as_list(out["scenarios"])]
+        out["scenarios"] = [f"{k}:{rel(rest)}" if sep else k for k, sep, rest in kinds]
     planners = _as_list(out.pop("planners", [])) + _as_list(out.pop("planner", []))
     out["planners"] = [
         {"name": str(p["name"]), "profiles": [rel(f) for f in _as_list(p.get("profiles", []))]}
@@ -179,8 +194,12 @@ def plan_sweep(
 
     if not spec.planners:
         raise UsageError("no planner: give --planner NAME (or planner: in the --config file)")
-    if not spec.recordings:
+    if not spec.recordings and not spec.scenarios:
         raise UsageError("no recordings: give one or more recordings (or recordings: in --config)")
+    if spec.recordings and spec.scenarios:
+        raise UsageError("give recordings or --scenarios, not both: their metrics differ")
+    if spec.scenarios and spec.objective == DEFAULT_OBJECTIVE:
+        spec = replace(spec, objective=scenario_inputs.OBJECTIVE)
     axes = [parse_axis(text) for text in spec.grid]
     seen = [a.key for a in axes]
     if len(set(seen)) != len(seen):
@@ -218,7 +237,12 @@ def plan_sweep(
     # Opened last: the checks above are cheap, opening a recording is not.
     if before_open is not None:
         before_open()
-    recordings = _unique([_open(paths, spec) for paths in spec.recordings])
+    worlds: list[scenario_inputs.Target] = []
+    if spec.scenarios:
+        worlds = scenario_inputs.targets(spec.scenarios, spec.scenario_runs)
+        recordings = [(t.paths, t.name) for t in worlds]
+    else:
+        recordings = _unique([_open(paths, spec) for paths in spec.recordings])
     tasks = [
         Task(
             config,
@@ -231,6 +255,7 @@ def plan_sweep(
             values,
             index,
             profile=profile,
+            scenario=worlds[index].world if spec.scenarios else None,
         )
         for config, p, sets, values, profile in runs
         for index, (paths, name) in enumerate(recordings)
@@ -260,6 +285,9 @@ def plan_sweep(
         ],
         "profiles": {name: profile_dict(profile) for name, profile in bases.items()},
     }
+    if spec.scenarios:
+        manifest["sensitivity_metrics"] = list(scenario_inputs.SENSITIVITY)
+        manifest["pareto_pairs"] = [list(pair) for pair in scenario_inputs.PARETO]
     return Sweep(
         spec,
         tuple(axes),

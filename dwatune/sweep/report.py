@@ -78,10 +78,11 @@ def report(results: pd.DataFrame, manifest: dict[str, Any], top: int = 10) -> st
     metrics = [c for c in results.columns if c not in ("planner", "recording", "status", "error")]
     terms = parse_objective(definition.get("objective") or DEFAULT_OBJECTIVE, metrics)
     ok = int((results["status"] == "ok").sum())
+    over = "worlds" if definition.get("scenarios") else "recordings"
     out = [
         f"{len(results)} runs ({ok} ok, {len(results) - ok} failed) of "
         f"{manifest.get('runs', len(results))}, {results['config'].nunique()} configurations "
-        f"over {results['recording'].nunique()} recordings"
+        f"over {results['recording'].nunique()} {over}"
     ]
     ranked = rank(results, terms, keys)
     shown = ranked.head(top)
@@ -90,23 +91,25 @@ def report(results: pd.DataFrame, manifest: dict[str, Any], top: int = 10) -> st
     headers = [names.get(c, c) for c in cols]
     out += ["", f"best configurations (objective: {', '.join(terms)}; lower is better)"]
     out.append(text_table(headers, _records(shown, cols)))
-    for x, y in PARETO_PAIRS:
+    # A scenario sweep's manifest names its own metrics (dwatune.sweep.scenarios).
+    shown_metrics = manifest.get("sensitivity_metrics", SENSITIVITY_METRICS)
+    for x, y in manifest.get("pareto_pairs", PARETO_PAIRS):
         front = pareto(results, x, y)
         if front.empty:
             continue
-        out += ["", f"Pareto front: {x} against {y} (means over recordings)"]
+        out += ["", f"Pareto front: {x} against {y} (means over {over})"]
         front = front.merge(ranked[["config", *[k for k in keys if k in ranked]]], on="config")
         fcols = ["config", *[k for k in keys if k in front], x, y]
         out.append(text_table([names.get(c, c) for c in fcols], _records(front, fcols)))
     if keys:
         random = definition.get("random") is not None
-        table = sensitivity(results, keys, random)
+        table = sensitivity(results, keys, random, shown_metrics)
         how = (
             "Spearman rank correlation" if random else "main effect: spread of the per-value means"
         )
         out += ["", f"sensitivity ({how})"]
-        rows = [[names[k], *(table.loc[k, m] for m in SENSITIVITY_METRICS)] for k in keys]
-        out.append(text_table(["key", *SENSITIVITY_METRICS], rows))
+        rows = [[names[k], *(table.loc[k, m] for m in shown_metrics)] for k in keys]
+        out.append(text_table(["key", *shown_metrics], rows))
     failed = results[results["status"] != "ok"]
     if len(failed):
         out += ["", "failed runs"]

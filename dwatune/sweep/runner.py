@@ -32,6 +32,7 @@ from dwatune.replay import (
     run_config,
 )
 from dwatune.replay.summary import AXES
+from dwatune.simulate.barn import BarnWorld
 
 #: The metric columns of an ``ok`` row: the replay summary flattened, the sample tallies and the
 #: mean agreement RMSE (what an ``--objective`` may use).
@@ -93,6 +94,9 @@ class Task:
     profile: Profile[Any] | None = None
     """The configuration's resolved profile (the sweep resolves it when checking); None: the
     worker resolves ``profiles`` and ``sets`` itself."""
+    scenario: BarnWorld | None = None
+    """A map scenario's world to simulate instead of replaying a recording
+    (:mod:`dwatune.sweep.scenarios`; ``recording`` then holds the world's map files)."""
 
     @property
     def inputs_key(self) -> tuple[tuple[str, ...], str]:
@@ -177,6 +181,10 @@ def warm(task: Task) -> float:
     error is left for the runs to report."""
     from dwatune.engine import CostmapSequence, Engine
 
+    if task.scenario is not None:
+        from dwatune.sweep import scenarios
+
+        return scenarios.warm(task)
     t0 = time.perf_counter()
     try:
         profile = task_profile(task)
@@ -252,7 +260,12 @@ def run_one(task: Task) -> dict[str, Any]:
     exception. ``status`` is ``ok``, ``error`` (``error`` says why; a replay stopped part-way
     keeps the metrics of its ticks) or ``interrupted`` (Ctrl-C: not a result, run it again).
     ``prepare_s`` is the time this run spent preparing its recording's inputs (shared with the
-    later runs on it; 0 when they were ready), ``compute_s`` the rest of the run."""
+    later runs on it; 0 when they were ready), ``compute_s`` the rest of the run. A run with a
+    ``scenario`` is simulated instead (:func:`dwatune.sweep.scenarios.run_scenario`)."""
+    if task.scenario is not None:
+        from dwatune.sweep import scenarios
+
+        return scenarios.run_scenario(task)
     t0 = time.perf_counter()
     prepare_s = 0.0
     row: dict[str, Any] = {
