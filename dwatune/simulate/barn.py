@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from dwatune.errors import DwatuneError, UsageError
+from dwatune.errors import UsageError
 
 if TYPE_CHECKING:
     from dwatune.profiles import Profile
@@ -114,9 +114,11 @@ def run_world(
     resolved already, else from ``profiles`` and ``sets``): a row of :data:`CSV_COLUMNS` plus
     the outcome's other figures and the mean planning time per tick (``plan_ms_mean``). A run
     that cannot start (a start or goal in an obstacle, no path, a map that does not load) has
-    status ``error`` and the reason; the benchmark counts it as a failure (score 0)."""
-    from dwatune.simulate.run import run_simulation
-    from dwatune.simulate.world import load_map
+    status ``error`` and the reason; the benchmark counts it as a failure (score 0). Any other
+    error (a planner failing part-way, a bad ``dwatune:`` block) is raised."""
+    from dwatune.simulate.navfn import NoPathError
+    from dwatune.simulate.run import PlacementError, run_simulation
+    from dwatune.simulate.world import MapError, load_map
 
     row: dict[str, Any] = {"world": world.name, "run": world.run}
     try:
@@ -127,7 +129,7 @@ def run_world(
             reference_length_m=reference, goal_radius_m=GOAL_RADIUS_M, run=world.run,
             resolved=profile,
         )  # fmt: skip
-    except DwatuneError as err:
+    except (MapError, PlacementError, NoPathError) as err:
         nan = math.nan
         row.update(status="error", time_s=nan, path_length_m=nan, min_clearance_m=nan)
         row.update(recoveries=0, barn_score=0.0, reason=str(err))
