@@ -189,3 +189,28 @@ def test_bad_scenario_sweeps_fail_before_any_run_in_one_line(barn_dir, tmp_path,
     assert needle in result.output
     assert len(result.output.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
+
+
+def test_a_sweep_file_names_scenarios_relative_to_itself(barn_dir, tmp_path):
+    from dwatune.sweep.plan import load_config
+
+    (tmp_path / "sweep.yaml").write_text(
+        "planner: dwa\nscenarios: [barn:worlds:0:2]\ngrid: {DWAPlannerROS.max_vel_x: [0.6, 1.1]}\n"
+    )
+    doc = load_config(tmp_path / "sweep.yaml")
+    assert doc["scenarios"] == [f"barn:{tmp_path / 'worlds'}:0:2"]
+    spec = SweepSpec(
+        (PlannerChoice("dwa", tuple(str(p) for p in PROFILES)),),
+        (),
+        ("DWAPlannerROS.max_vel_x=0.6,1.1",),
+        scenarios=(f"barn:{barn_dir}:0:2",),
+        scenario_runs=2,
+    )
+    sweep = plan_sweep(spec)
+    # 2 configurations x 2 worlds x 2 runs; the manifest holds each world's map with its sha256.
+    assert [t.recording_name for t in sweep.tasks[:4]] == ["east#0", "east#1", "north#0", "north#1"]
+    assert len({t.run_id for t in sweep.tasks}) == 8
+    assert sweep.spec.objective == "-barn_score, -succeeded, collided"
+    files = sweep.manifest["recordings"][0]["files"]
+    assert [Path(f["path"]).name for f in files] == ["room.yaml", "room.pgm"]
+    assert all(len(f["sha256"]) == 64 for f in files)
