@@ -42,7 +42,6 @@ def _spec(
     set_: list[str],
     grid: list[str],
     given: dict[str, Any],
-    scenarios: list[str],
 ) -> SweepSpec:
     """The sweep's spec: the ``--config`` file's values, then the command line's over them."""
     from dwatune.cli import _options as o
@@ -80,7 +79,7 @@ def _spec(
         sets=tuple(set_ or [str(s) for s in doc.get("set", [])]),
         objective=pick("objective", DEFAULT_OBJECTIVE),
         options=options,
-        scenarios=tuple(scenarios or [str(s) for s in doc.get("scenarios", [])]),
+        scenarios=tuple(str(s) for s in pick("scenarios", [])),
     )
 
 
@@ -208,15 +207,9 @@ def command(
             "objective": objective,
         }
         given.update({"from": from_s, "to": to_s, "plan": plan, "costmap": costmap})
+        given["scenarios"] = scenarios
         spec = _spec(
-            config,
-            recordings or [],
-            planner or [],
-            profile or [],
-            set_ or [],
-            grid or [],
-            given,
-            scenarios or [],
+            config, recordings or [], planner or [], profile or [], set_ or [], grid or [], given
         )
         # Started once the cheap checks passed: the workers start up (and prepare the
         # recordings) while the recordings are checked.
