@@ -33,6 +33,7 @@ from dwatune.replay import (
 )
 from dwatune.replay.summary import AXES
 from dwatune.simulate.barn import BarnWorld
+from dwatune.sweep import scenarios
 
 #: The metric columns of an ``ok`` row: the replay summary flattened, the sample tallies and the
 #: mean agreement RMSE (what an ``--objective`` may use).
@@ -182,8 +183,6 @@ def warm(task: Task) -> float:
     from dwatune.engine import CostmapSequence, Engine
 
     if task.scenario is not None:
-        from dwatune.sweep import scenarios
-
         return scenarios.warm(task)
     t0 = time.perf_counter()
     try:
@@ -260,12 +259,7 @@ def run_one(task: Task) -> dict[str, Any]:
     exception. ``status`` is ``ok``, ``error`` (``error`` says why; a replay stopped part-way
     keeps the metrics of its ticks) or ``interrupted`` (Ctrl-C: not a result, run it again).
     ``prepare_s`` is the time this run spent preparing its recording's inputs (shared with the
-    later runs on it; 0 when they were ready), ``compute_s`` the rest of the run. A run with a
-    ``scenario`` is simulated instead (:func:`dwatune.sweep.scenarios.run_scenario`)."""
-    if task.scenario is not None:
-        from dwatune.sweep import scenarios
-
-        return scenarios.run_scenario(task)
+    later runs on it; 0 when they were ready), ``compute_s`` the rest of the run."""
     t0 = time.perf_counter()
     prepare_s = 0.0
     row: dict[str, Any] = {
@@ -274,6 +268,8 @@ def run_one(task: Task) -> dict[str, Any]:
         "recording": task.recording_name,
         **task.values,
     }
+    if task.scenario is not None:  # a map scenario's run: simulated, not replayed
+        return scenarios.run_scenario(task)
     try:
         ticks, summary, stopped, prepare_s = _plan_all(task)
     except Exception as err:  # a crashing configuration is a row, not the end

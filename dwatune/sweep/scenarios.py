@@ -123,7 +123,7 @@ def run_scenario(task: Task) -> dict[str, Any]:
     """Simulate ``task`` (a run with a ``scenario``) and return its row (module docstring);
     a run that raises gives an ``error`` row, never an exception."""
     assert task.scenario is not None
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     row: dict[str, Any] = {
         "config": task.config,
         "planner": task.planner,
@@ -140,7 +140,8 @@ def run_scenario(task: Task) -> dict[str, Any]:
         row.update({name: int(outcome == name) for name in OUTCOMES})
         row.update(outcome=outcome, could_not_start=int(outcome == "error"))
         row.update(status="ok", error="")
-    row.update(compute_s=time.perf_counter() - t0, prepare_s=0.0, worker=_worker())
+    row.update(compute_s=time.perf_counter() - t0, prepare_s=0.0)
+    row.update(cpu_s=time.process_time() - c0, worker=_worker())
     return row
 
 
