@@ -87,10 +87,13 @@ def test_a_grid_over_two_worlds_is_ranked_plotted_and_resumes(barn_dir, tmp_path
     fig = plot_sweep(results, VX, "barn_score", VT, best=int(fast["config"].iloc[0]))
     drawn = np.asarray(fig.axes[0].images[0].get_array())
     np.testing.assert_array_equal(drawn, heatmap_table(results, VX, VT, "barn_score").to_numpy())
-    plotted = cli("plot-sweep", out, "--x", "max_vel_x", "--y", "max_vel_trans",
-                  "--metric", "barn_score")  # fmt: skip
+    axes = ("--x", "max_vel_x", "--y", "max_vel_trans")
+    plotted = cli("plot-sweep", out, *axes, "--metric", "barn_score", "--out", out / "score.png")
     assert plotted.exit_code == 0, plotted.output
-    assert (out / "sweep.png").stat().st_size > 0
+    # With no --metric, a scenario sweep draws its first metric, the BARN score.
+    default = cli("plot-sweep", out, *axes)
+    assert default.exit_code == 0, default.output
+    assert (out / "sweep.png").read_bytes() == (out / "score.png").read_bytes()
     # A lost part: --resume runs it alone, nothing twice.
     lost = sorted((out / "runs").glob("*.json"))[-1]
     lost.unlink()

@@ -326,8 +326,13 @@ def plot_command(
     ] = None,
     y: Annotated[str | None, typer.Option("--y", help="Second swept key: a heatmap.")] = None,
     metric: Annotated[
-        str, typer.Option("--metric", help="Metric column to draw.")
-    ] = "predicted_collisions",
+        str | None,
+        typer.Option(
+            "--metric",
+            help="Metric column to draw (default: the sweep's first, predicted_collisions for "
+            "recordings, barn_score for map scenarios).",
+        ),
+    ] = None,
     pareto: Annotated[
         bool, typer.Option("--pareto", help="Draw the Pareto front of --x METRIC against --metric.")
     ] = False,
@@ -339,7 +344,7 @@ def plot_command(
     with user_errors(ctx):
         from dwatune.plots.sweep import plot_pareto, plot_sweep, save
         from dwatune.sweep.plan import DEFAULT_OBJECTIVE
-        from dwatune.sweep.rank import parse_objective, rank
+        from dwatune.sweep.rank import SENSITIVITY_METRICS, parse_objective, rank
         from dwatune.sweep.report import short_names
         from dwatune.sweep.store import read_manifest, read_results
 
@@ -354,6 +359,7 @@ def plot_command(
             raise UsageError(msg)
         keys = [a["key"] for a in manifest.get("axes", [])]
         full = {short: key for key, short in short_names(keys).items()}
+        metric = metric or manifest.get("sensitivity_metrics", SENSITIVITY_METRICS)[0]
         if x is None:
             raise UsageError("--x KEY: which swept key to draw along x (or a metric with --pareto)")
         if pareto:
