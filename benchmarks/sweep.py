@@ -3,18 +3,22 @@ inside a sweep against its planning time, Dask LocalCluster against local proces
 memory per worker against the number of configurations, and where a worker's start-up goes.
 
 A grid of ``dwa`` over sim_time x vx_samples on the shipped door recording (``--from``/``--to``
-span, default 2 to 7 s: about 100 ticks, a second or more a run, as issue 13's Dask target
-asks), each sweep as the CLI runs it: workers started once the cheap checks pass (they start
-up while the recording is checked), the sweep planned, run and the workers closed, all in the
-wall time. Targets (issue 13): scaling >= 1.8 on 2 cores; a run within 1.2x its planning
-time; Dask overhead < 10 %; flat memory. Every figure is the median of ``--repeat`` sweeps;
-per-run figures give median, p90 and worst. Besides the whole sweep, the steady state (each
+span, default 2 to 14 s: about 240 ticks, a second or more a run on an idle core, as issue 13's
+Dask target asks; 2 to 7 s took half a second), each sweep as the CLI runs it: workers started
+once the cheap checks pass (they start up while the recording is checked), the sweep planned,
+run and the workers closed, all in the wall time. Targets (issue 13): scaling >= 1.8 on 2
+cores; a run within 1.2x its planning time; Dask overhead < 10 %; flat memory. Every figure is
+the median of ``--repeat`` sweeps; per-run figures give median, p90 and worst; ``compute_s`` is
+a run's wall time inside its worker, ``cpu_s`` its worker process's CPU time meanwhile (its
+other threads' included). First, one run at a time in turn in a local worker, a worker of the
+sweep's LocalCluster and one of distributed's default settings: what a run costs inside each,
+free of the other worker's competition. Besides the whole sweep, the steady state (each
 worker's runs after its first, which carries the start-up) and the start-up itself (from the
-sweep's start to a worker's first row, less that run's own compute time) are printed apart,
-and the start-up's phases measured in one fresh worker process. All ratios are of figures
-measured in this process, so a loaded machine slows both sides. Run::
+sweep's start to a worker's first row, less that run's own compute time) are printed apart, and
+the start-up's phases measured in one fresh worker process. All ratios are of figures measured
+in this process, so a loaded machine slows both sides. Run::
 
-    .venv/bin/python benchmarks/sweep.py [--repeat 3] [--from 2 --to 7] [--sim 4 --vx 4]
+    .venv/bin/python benchmarks/sweep.py [--repeat 3] [--from 2 --to 14] [--sim 4 --vx 4]
 """
 
 from __future__ import annotations
@@ -36,6 +40,8 @@ import numpy as np
 
 from dwatune.replay import ReplayOptions
 from dwatune.sweep import PlannerChoice, SweepSpec, plan_sweep, read_results, run_sweep
+from dwatune.sweep.executors import LOCAL_CLUSTER_CONFIG, DaskWorkers, LocalWorkers, dask_run
+from dwatune.sweep.runner import Task, run_one
 from dwatune.sweep.session import start_workers
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -118,7 +124,7 @@ def worker_memory(sweep_spec: SweepSpec) -> float:
     import dask
     from distributed import Client, LocalCluster
 
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
         cluster = LocalCluster(
             n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=logging.ERROR
         )
@@ -167,6 +173,51 @@ def phases(options: ReplayOptions) -> list[float]:
     return [time.perf_counter() - t0, *got]
 
 
+def one_run_each(options: ReplayOptions, repeat: int) -> dict[str, list[dict[str, Any]]]:
+    """The rows of the same runs, one at a time and in turn (so that the machine's load falls
+    on all alike), in a local worker process, a worker of the sweep's LocalCluster (its
+    settings, ``dask_run``) and a worker of a LocalCluster of distributed's default settings
+    (``run_one`` as submitted before): a run's wall and CPU time inside each, its first run
+    on each left out."""
+    from distributed import Client, LocalCluster
+
+    tasks = plan_sweep(spec(2, 2, options)).tasks
+    local = LocalWorkers(1)
+    ours = DaskWorkers("local", 1)
+    ours.ready()
+    had_trim = "MALLOC_TRIM_THRESHOLD_" in os.environ
+    # Started last: its nanny puts MALLOC_TRIM_THRESHOLD_ in this process's environment.
+    default = LocalCluster(
+        n_workers=1, threads_per_worker=1, dashboard_address=None, silence_logs=logging.ERROR
+    )
+    if not had_trim:
+        os.environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    client = Client(default)
+    rows: dict[str, list[dict[str, Any]]] = {"local": [], "dask": [], "dask defaults": []}
+
+    def in_local(task: Task) -> dict[str, Any]:
+        got: list[dict[str, Any]] = []
+        local.run([task], lambda _, row: got.append(row))
+        return got[0]
+
+    try:
+        for i in range(repeat + 1):
+            for task in tasks:
+                for name, row in (
+                    ("local", in_local(task)),
+                    ("dask", ours.ready().submit(dask_run, task, pure=False).result()),
+                    ("dask defaults", client.submit(run_one, task, pure=False).result()),
+                ):
+                    if i or task is not tasks[0]:
+                        rows[name].append(row)
+    finally:
+        client.close()
+        default.close()
+        ours.close()
+        local.close()
+    return rows
+
+
 def spread(values: list[float]) -> str:
     a = np.asarray(values, dtype=float)
     return f"median {np.median(a):.2f}, p90 {np.percentile(a, 90):.2f}, worst {a.max():.2f}"
@@ -176,7 +227,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--from", dest="start", type=float, default=2.0)
-    parser.add_argument("--to", dest="end", type=float, default=7.0)
+    parser.add_argument("--to", dest="end", type=float, default=14.0)
     parser.add_argument("--sim", type=int, default=4, help="sim_time values of the grid")
     parser.add_argument("--vx", type=int, default=4, help="vx_samples values of the grid")
     args = parser.parse_args()
@@ -197,11 +248,23 @@ def main() -> None:
         f"{p[3]:.2f}, open + prepare the recording {p[4]:.2f}, kernels warmed {p[5]:.2f}, "
         f"first run {p[6]:.2f} (planning {p[8]:.2f}), second run {p[7]:.2f} (compute {p[9]:.2f})"
     )
+    each = one_run_each(options, args.repeat)
+    local = each["local"]
+    print(f"one run at a time, in turn ({len(local)} runs each, the first left out):")
+    for name, rows in each.items():
+        wall = [r["compute_s"] for r in rows]
+        cpu = [r["cpu_s"] for r in rows]
+        print(f"  {name:13s}: wall {spread(wall)} s; CPU {spread(cpu)} s")
+        if name != "local":
+            for what in ("compute_s", "cpu_s"):
+                ratio = [r[what] / b[what] for r, b in zip(rows, local, strict=True)]
+                print(f"  {'':13s}  {what} / local's {spread(ratio)}")
     cases = (("1 local", 1, None), ("2 local", 2, None), ("2 dask", 2, "local"))
     walls: dict[str, list[float]] = {k: [] for k, _, _ in cases}
     steady: dict[str, list[float]] = {k: [] for k in walls}
     starts: dict[str, list[float]] = {k: [] for k in walls}
     runs: dict[str, list[float]] = {k: [] for k in walls}
+    cpus: dict[str, list[float]] = {k: [] for k in walls}
     ratios: list[float] = []
     steady_ratios: list[float] = []
     for _ in range(args.repeat):
@@ -211,6 +274,7 @@ def main() -> None:
             steady[name].append(s.steady_rate())
             starts[name] += s.start_up()
             runs[name] += s.results["compute_s"].tolist()
+            cpus[name] += s.results["cpu_s"].tolist()
             if name == "1 local":
                 ratios += s.ratios(steady=False)
                 steady_ratios += s.ratios(steady=True)
@@ -221,6 +285,7 @@ def main() -> None:
         print(f"          steady state {flow[k]:.3f} configurations/s (after each worker's first)")
         print(f"          start-up per worker {spread(starts[k])} s")
         print(f"          one run's compute_s: {spread(runs[k])} s")
+        print(f"          one run's cpu_s: {spread(cpus[k])} s")
     print(
         f"scaling 2 vs 1 local workers: {rate['2 local'] / rate['1 local']:.2f} whole sweep, "
         f"{flow['2 local'] / flow['1 local']:.2f} steady state (target >= 1.8)"

@@ -11,6 +11,7 @@ import threading
 import time
 from pathlib import Path
 
+import dask
 import numpy as np
 import pandas as pd
 import pytest
@@ -21,7 +22,7 @@ from dwatune.cli.app import app
 from dwatune.plots.sweep import heatmap_table, plot_sweep
 from dwatune.replay import ReplayOptions
 from dwatune.sweep import PlannerChoice, SweepSpec, plan_sweep, read_log, read_results, run_sweep
-from dwatune.sweep.executors import DaskWorkers
+from dwatune.sweep.executors import LOCAL_CLUSTER_CONFIG, DaskWorkers
 from dwatune.sweep.store import RESULTS, RUNS, TIMING, read_ticks
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -355,3 +356,39 @@ def test_a_killed_dask_worker_costs_only_its_unfinished_runs(local_sweep, dask_w
     reference = pd.read_parquet(local_sweep[0] / RESULTS)
     reference = reference[reference["recording"] == "door_ridgeback.bag"]
     pd.testing.assert_frame_equal(behaviour(read_results(out)), behaviour(reference))
+
+
+def test_the_sweep_s_local_cluster_runs_its_workers_without_dask_s_diagnostics(dask_workers):
+    client = dask_workers.client
+    for key, value in LOCAL_CLUSTER_CONFIG.items():
+        assert set(client.run(dask.config.get, key).values()) == {value}
+
+
+# Allocates and frees a 1 MiB array 50 times (256 pages each, too few for a huge page) and
+# prints the page faults.
+_FAULTS = """
+import resource, sys
+import numpy as np
+from dwatune.sweep.executors import _allocate_as_local
+if sys.argv[1] == "fixed":
+    _allocate_as_local()
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(50):
+    np.ones(1 << 17).sum()
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc settings")
+def test_a_dask_worker_s_malloc_trim_setting_no_longer_faults_in_every_array():
+    # A remote cluster's nanny starts its workers with this setting (distributed's default).
+    env = {**os.environ, "MALLOC_TRIM_THRESHOLD_": "65536"}
+    faults = {}
+    for how in ("as-dask-sets-it", "fixed"):
+        done = subprocess.run(
+            [sys.executable, "-c", _FAULTS, how], env=env, capture_output=True, text=True
+        )
+        assert done.returncode == 0, done.stderr
+        faults[how] = int(done.stdout)
+    assert faults["as-dask-sets-it"] > 40 * 256  # each array's pages faulted in anew
+    assert faults["fixed"] < 4 * 256  # the first array's, then reused

@@ -10,8 +10,12 @@ more; lost a second time, it becomes an error row.
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import logging
 import multiprocessing
+import os
+import sys
 import threading
 from collections import Counter, deque
 from collections.abc import Callable, Sequence
@@ -19,6 +23,7 @@ from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from dwatune.errors import UsageError
+from dwatune.sweep import runner
 from dwatune.sweep.runner import KEEP_PREPARED, Task
 
 OnRow = Callable[[Task, dict[str, Any]], None]
@@ -36,6 +41,7 @@ def _lost_row(task: Task, why: str) -> dict[str, Any]:
         "error": why,
         "compute_s": float("nan"),
         "prepare_s": float("nan"),
+        "cpu_s": float("nan"),
         "worker": "",
     }
 
@@ -80,15 +86,13 @@ class Assigner:
 
 
 def _worker_main(conn: Connection, inherited: Sequence[Connection] = ()) -> None:
-    """A local worker: import the runner at once, then run what the parent sends until it
-    closes the pipe. ``("warm", task)`` prepares a run's inputs, ``("run", task)`` sends back
-    its row. ``inherited`` are the parent's ends of the workers' pipes a forked worker holds
-    copies of: closed, so that the parent's closing (or death) ends every worker."""
+    """A local worker: run what the parent sends until it closes the pipe. ``("warm", task)``
+    prepares a run's inputs, ``("run", task)`` sends back its row. ``inherited`` are the
+    parent's ends of the workers' pipes a forked worker holds copies of: closed, so that the
+    parent's closing (or death) ends every worker."""
     for other in inherited:
         other.close()
     try:
-        from dwatune.sweep import runner
-
         while True:
             kind, task = conn.recv()
             if kind == "warm":
@@ -217,6 +221,56 @@ class LocalWorkers:
         self._workers.clear()
 
 
+#: The Dask settings of the LocalCluster of ``--scheduler local``, so that a run in one of its
+#: workers costs what it costs in a local worker process.
+LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
+    "distributed.scheduler.allowed-failures": 1,
+    # The nanny would set MALLOC_TRIM_THRESHOLD_ in its workers' environment (and its own):
+    # see _allocate_as_local.
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    # Diagnostics no one reads here: the statistical profiler samples the run's stack 100
+    # times a second, and the tick, system and memory monitors wake the worker's event loop
+    # about 60 times a second, each taking the GIL from the run (together ~15 % of its CPU).
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+# mallopt's parameters (glibc's malloc.h).
+_M_TRIM_THRESHOLD = -1
+_M_MMAP_THRESHOLD = -3
+
+
+@functools.cache
+def _allocate_as_local() -> None:
+    """Have malloc in this (Dask worker) process keep freed memory for reuse as it does by
+    default. A Dask nanny starts its workers with MALLOC_TRIM_THRESHOLD_ set, which fixes
+    glibc's mmap threshold at 128 kB: every large array a run allocates is then a fresh mmap
+    whose pages are faulted in anew (22,000 page faults, a third more CPU, a run). The values
+    are the ones glibc's dynamic thresholds grow to."""
+    if "MALLOC_TRIM_THRESHOLD_" not in os.environ or not sys.platform.startswith("linux"):
+        return
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):  # a libc without mallopt (musl)
+        return
+    mallopt(_M_MMAP_THRESHOLD, 32 << 20)
+    mallopt(_M_TRIM_THRESHOLD, 64 << 20)
+
+
+def dask_warm(task: Task) -> float:
+    """:func:`runner.warm` in a Dask worker."""
+    _allocate_as_local()
+    return runner.warm(task)
+
+
+def dask_run(task: Task) -> dict[str, Any]:
+    """:func:`runner.run_one` in a Dask worker."""
+    _allocate_as_local()
+    return runner.run_one(task)
+
+
 class DaskWorkers:
     """A client of the Dask cluster at ``scheduler`` (``tcp://host:8786``), or of a
     LocalCluster of ``jobs`` single-threaded worker processes for ``local``, connected in a
@@ -248,7 +302,7 @@ class DaskWorkers:
             # heartbeats): not the user's business unless it is an error.
             logging.getLogger("distributed").setLevel(logging.ERROR)
             if self.scheduler == "local":
-                with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+                with dask.config.set(LOCAL_CLUSTER_CONFIG):
                     self.cluster = LocalCluster(  # type: ignore[no-untyped-call]
                         n_workers=self.jobs,
                         threads_per_worker=1,
@@ -259,18 +313,16 @@ class DaskWorkers:
                 self.client = Client(self.cluster)  # type: ignore[no-untyped-call]
             else:
                 self.client = Client(self.scheduler, timeout="10s")  # type: ignore[no-untyped-call]
-            # Unpickling warm() imports the runner on each worker.
+            # Unpickling dask_warm() imports the runner on each worker.
             self._warm()
         except BaseException as err:  # reported in the calling thread by ready()
             self._error = err
 
     def _warm(self) -> None:
         """Have worker i prepare ``hints[i]``'s inputs (before its first run arrives)."""
-        from dwatune.sweep.runner import warm
-
         addresses = sorted(self.client.scheduler_info()["workers"])
         for address, hint in zip(addresses, self.hints, strict=False):
-            future = self.client.submit(warm, hint, workers=[address], pure=False, priority=10)
+            future = self.client.submit(dask_warm, hint, workers=[address], pure=False, priority=10)
             self._warming.append(future)
             self._warmed.setdefault(hint.inputs_key, address)
 
@@ -291,8 +343,6 @@ class DaskWorkers:
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
 
-        from dwatune.sweep.runner import run_one
-
         client = self.ready()
         addresses = sorted(client.scheduler_info()["workers"])
         prefer: dict[Key, str] = {}
@@ -306,7 +356,7 @@ class DaskWorkers:
         for task in ordered:
             where = prefer.get(task.inputs_key)
             future = client.submit(
-                run_one,
+                dask_run,
                 task,
                 key=f"dwatune-{tag}-{task.run_id}",
                 pure=False,

@@ -199,17 +199,20 @@ def warm(task: Task) -> float:
     return time.perf_counter() - t0
 
 
-def _plan_all(task: Task) -> tuple[pd.DataFrame, dict[str, Any], str | None, float]:
+def _plan_all(task: Task) -> tuple[pd.DataFrame, dict[str, Any], str | None, float, float]:
     """Every tick of ``task``'s configuration over its prepared recording: the table, its
     summary, why it stopped early (None when it did not), as a fresh replay gives them
-    (:func:`flatten` leaves the summary's text fields out of the row); and the seconds spent
-    preparing the recording's inputs for it (0 when they were prepared before)."""
+    (:func:`flatten` leaves the summary's text fields out of the row); the seconds spent
+    preparing the recording's inputs for it (0 when they were prepared before); and the CPU
+    seconds this process spent planning (all its threads: an executor's own work in them too)."""
     cls = planner_class(task.planner)
     profile = task_profile(task)
     prepared, prepare_s = _prepared(task, profile)
+    c0 = time.process_time()
     result = run_config(prepared, cls, profile, warm_up=task.planner not in _WARM)
+    cpu_s = time.process_time() - c0
     _WARM.add(task.planner)
-    return result.ticks, result.summary, result.stopped, prepare_s
+    return result.ticks, result.summary, result.stopped, prepare_s, cpu_s
 
 
 def recording_name(
@@ -259,9 +262,11 @@ def run_one(task: Task) -> dict[str, Any]:
     exception. ``status`` is ``ok``, ``error`` (``error`` says why; a replay stopped part-way
     keeps the metrics of its ticks) or ``interrupted`` (Ctrl-C: not a result, run it again).
     ``prepare_s`` is the time this run spent preparing its recording's inputs (shared with the
-    later runs on it; 0 when they were ready), ``compute_s`` the rest of the run."""
+    later runs on it; 0 when they were ready), ``compute_s`` the rest of the run, ``cpu_s``
+    the worker process's CPU seconds planning (more than ``compute_s``: other threads of the
+    worker took CPU too; less: the run waited for a core)."""
     t0 = time.perf_counter()
-    prepare_s = 0.0
+    prepare_s = cpu_s = 0.0
     row: dict[str, Any] = {
         "config": task.config,
         "planner": task.planner,
@@ -271,7 +276,7 @@ def run_one(task: Task) -> dict[str, Any]:
     if task.scenario is not None:  # a map scenario's run: simulated, not replayed
         return scenarios.run_scenario(task)
     try:
-        ticks, summary, stopped, prepare_s = _plan_all(task)
+        ticks, summary, stopped, prepare_s, cpu_s = _plan_all(task)
     except Exception as err:  # a crashing configuration is a row, not the end
         row.update(status="error", error=f"{type(err).__name__}: {' '.join(str(err).split())}")
     else:
@@ -285,5 +290,6 @@ def run_one(task: Task) -> dict[str, Any]:
             row[TICKS] = ticks
     row["compute_s"] = time.perf_counter() - t0 - prepare_s
     row["prepare_s"] = prepare_s
+    row["cpu_s"] = cpu_s
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row

@@ -33,6 +33,7 @@ TICK_TABLES = "ticks"
 TIMING = (
     "compute_s",
     "prepare_s",
+    "cpu_s",
     "plan_ms_mean",
     "plan_ms_p99",
     "costmap_ms_mean",
