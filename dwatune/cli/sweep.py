@@ -84,8 +84,8 @@ def _spec(
 
 
 def _plan_line(sweep: Sweep, pending: int, skipped: int, where: str) -> str:
-    shared = "each recording opened and decoded once per worker"
-    per = "tick frames and costmaps per configuration"
+    shared = "each recording's tick frames and costmaps prepared once per worker"
+    per = "planning per configuration"
     what = "recordings"
     if sweep.spec.scenarios:
         shared, per, what = (
@@ -95,7 +95,7 @@ def _plan_line(sweep: Sweep, pending: int, skipped: int, where: str) -> str:
         )
         per += " simulated in closed loop"
     elif sweep.costmap_swept:
-        per += " (a local_costmap key is swept, so each configuration builds its own)"
+        per += " (a local_costmap key is swept: costmaps once per costmap setting)"
     done = f", {skipped} already done" if skipped else ""
     return (
         f"sweep: {len(sweep.configs)} configurations x {len(sweep.recording_names)} {what} = "
