@@ -16,14 +16,25 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dwatune._jit import kernel
-from dwatune.planners.shared.raster import _block_max_kernel
+from dwatune.planners.revisited_dwa.rollout import (
+    FootprintCache,
+    _outline_cost_kernel,
+    _stable_argsort_kernel,
+    footprint_cache,
+)
+from dwatune.planners.revisited_dwa.tables import HeadingTables, heading_tables
+from dwatune.planners.shared.footprint_cost import _footprint_cost_kernel
+from dwatune.planners.shared.raster import _block_max_kernel, _world_to_cell_kernel
 from dwatune.planners.trajectory.footprint import BLOCK_SHIFT
 from dwatune.planners.trajectory.rollout import (
+    COLLISION,
     KEPT,
     NO_PATH,
-    _tp_bound_kernel,
-    _tp_rollout_kernel,
-    _tp_steps_all_kernel,
+    OFF_MAP,
+    _block_shift_kernel,
+    _ramp_kernel,
+    _tp_cost_kernel,
+    _tp_heading_diff_kernel,
 )
 from dwatune.planners.trajectory.scene import (
     RolloutConfig,
@@ -38,9 +49,35 @@ SKIPPED = int(SampleStatus.SKIPPED)
 
 
 @kernel
+def _start_status_kernel(
+    m: RolloutMap, cfg: RolloutConfig, tab: HeadingTables, start: F64, first: int
+) -> int:
+    """What generateTrajectory of sample ``first`` finds at its pose 0, the start pose: a
+    failure status, or KEPT when the pose is legal (with heading_scoring, whether pose 0 looks
+    the distances up depends on the sample's step count)."""
+    data, path_grid, goal_grid = m.data, m.path_grid, m.goal_grid
+    size_y, size_x = data.shape
+    x, y, th = start[0], start[1], start[2]
+    cx, cy = _world_to_cell_kernel(x, y, m.origin_x, m.origin_y, m.resolution, size_x, size_y)
+    if cx < 0:
+        return OFF_MAP
+    f = _footprint_cost_kernel(data, m.resolution, m.origin_x, m.origin_y, m.fx, m.fy, x, y, th)
+    if f < 0.0:
+        return OFF_MAP if f == -3.0 else COLLISION
+    if cfg.simple_attractor or not tab.update[tab.offset[tab.pair[first]]]:
+        return KEPT
+    impossible = cfg.impossible_cost
+    if impossible <= goal_grid[cy, cx] or impossible <= path_grid[cy, cx]:
+        return NO_PATH
+    return KEPT
+
+
+@kernel
 def _revisited_search_kernel(
     m: RolloutMap,
     cfg: RolloutConfig,
+    tab: HeadingTables,
+    cache: FootprintCache,
     start: F64,
     vel: F64,
     samples: F64,
@@ -50,26 +87,51 @@ def _revisited_search_kernel(
 ) -> tuple[int, float]:
     """Roll out the samples; return (best index or -1, its cost).
 
-    Sample i's rollout is written to ``out.buf`` from row ``out.offsets[i]`` (all offsets 0 keep
-    only the best, copied to ``out.best_traj``); ``out.terms`` rows get the raw cost terms of
-    legal samples.
+    Each rollout is ``_tp_rollout_kernel``'s (the same cost, status, poses and terms), its
+    poses from the heading tables ``tab`` (:func:`.tables.heading_tables`) made one at a time
+    up to the first illegal one, its footprint costs through ``cache``
+    (:func:`.rollout.footprint_cache`). Sample i's rollout is written to ``out.buf`` from row
+    ``out.offsets[i]`` (all offsets 0 keep only the best, copied to ``out.best_traj``);
+    ``out.terms`` rows get the raw cost terms of legal samples.
 
     Without ``prune`` every moving sample is rolled out in order. With it, each one's least
-    possible cost is found first (its poses and the distances its cost takes, occ_cost 0:
-    ``_tp_bound_kernel``), and the samples are rolled out from the lowest bound up, each with
-    the best cost so far as its bound (see ``_tp_rollout_kernel``), until no sample left can
-    beat the best (a lower cost, or the same cost at a lower index, as the loop in order
-    keeps the first least cost): those are SKIPPED. The best is the in-order loop's.
+    possible cost is found first (the distances its cost takes, occ_cost 0: ``_tp_bound_kernel``),
+    and the samples are rolled out from the lowest bound up, each with the best cost so far as
+    its bound (see ``_tp_rollout_kernel``), until no sample left can beat the best (a lower
+    cost, or the same cost at a lower index, as the loop in order keeps the first least cost):
+    those are SKIPPED. The best is the in-order loop's.
+
+    The loops are written out in this one function: numba counts a reference to every array
+    passed to a call, which per pose would cost more than the pose.
     """
     offsets, buf, status, total = out.offsets, out.buf, out.status, out.total
     terms, npts, best_traj = out.terms, out.npts, out.best_traj
+    data, block_max, fx, fy = m.data, m.block_max, m.fx, m.fy
+    path_grid, goal_grid = m.path_grid, m.goal_grid
+    res, ox, oy = m.resolution, m.origin_x, m.origin_y
+    keys, costs, used, count, cells = cache.keys, cache.costs, cache.used, cache.count, cache.cells
+    pair, steps, offset, scored = tab.pair, tab.steps, tab.offset, tab.scored
+    th_t, trig, lateral, update = tab.th, tab.trig, tab.lateral, tab.update
+    size_y, size_x = data.shape
+    shift = _block_shift_kernel(size_x, size_y, block_max)
+    nfoot = fx.shape[0]
+    point = nfoot < 3
+    mask = keys.shape[0] - 1
+    c_o = cfg.occdist_scale
+    impossible = cfg.impossible_cost
+    heading_scoring = cfg.heading_scoring
+    simple_attractor = cfg.simple_attractor
+    acc_x, acc_y = cfg.acc_x, cfg.acc_y
+    x0, y0, vx0, vy0 = start[0], start[1], vel[0], vel[1]
     nsamp = samples.shape[0]
-    row = np.empty(4, dtype=np.float64)
     low = np.full(nsamp, math.inf)
+    path_end = np.zeros(nsamp)
+    goal_end = np.zeros(nsamp)
     for i in range(nsamp):
         status[i] = NO_MOTION if not moving[i] else SKIPPED
         total[i] = math.nan
-        terms[i, :] = math.nan
+        for c in range(4):
+            terms[i, c] = math.nan
         npts[i] = 0
     first = 0
     while first < nsamp and not moving[first]:
@@ -78,22 +140,53 @@ def _revisited_search_kernel(
         # Every rollout starts at the start pose: when the first one fails there, every one
         # does, the same way (with heading_scoring a missing path is looked up only at some
         # poses, so that case is not shared).
-        cost, st, n = _tp_rollout_kernel(
-            m, cfg, start, vel, samples[first], buf[offsets[first] :], row, math.inf
-        )
-        if n == 0 and st != KEPT and (st != NO_PATH or not cfg.heading_scoring):
+        st = _start_status_kernel(m, cfg, tab, start, first)
+        if st != KEPT and (st != NO_PATH or not heading_scoring):
             for i in range(nsamp):
                 if moving[i]:
                     status[i] = st
             return -1, -1.0
     if prune:
-        longest = buf.shape[0]
-        trig = np.empty((longest, 2))
-        update = np.empty(longest, dtype=np.bool_)
+        # the pose each sample's distances come from (``_tp_end_terms_kernel``)
         for i in range(nsamp):
-            if moving[i]:
-                low[i] = _tp_bound_kernel(m, cfg, start, vel, samples[i], buf, trig, update)
-        order = np.argsort(low, kind="mergesort")  # ties keep the loop's order
+            if not moving[i]:
+                continue
+            row = offset[pair[i]]
+            n = steps[i]
+            upto = n - 1 if simple_attractor else scored[pair[i]]
+            if upto < 0:
+                low[i] = _tp_cost_kernel(cfg, 0.0, 0.0, 0.0, 0.0)
+                continue
+            dt = cfg.sim_time / n
+            vx_s, vy_s = samples[i, 0], samples[i, 1]
+            x, y, vx, vy = x0, y0, vx0, vy0
+            for k in range(upto):
+                vx = _ramp_kernel(vx_s, vx, acc_x, dt)
+                vy = _ramp_kernel(vy_s, vy, acc_y, dt)
+                r = row + k
+                if vy == 0.0:
+                    nx = x + (vx * trig[r, 0]) * dt
+                    ny = y + (vx * trig[r, 1]) * dt
+                else:
+                    nx = x + (vx * trig[r, 0] + vy * lateral[r, 0]) * dt
+                    ny = y + (vx * trig[r, 1] + vy * lateral[r, 1]) * dt
+                x = nx
+                y = ny
+            cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
+            if cx < 0:
+                continue
+            if simple_attractor:
+                gdx = x - cfg.goal_x
+                gdy = y - cfg.goal_y
+                pe, ge = 0.0, gdx * gdx + gdy * gdy
+            else:
+                pe, ge = path_grid[cy, cx], goal_grid[cy, cx]
+                if impossible <= ge or impossible <= pe:
+                    continue
+            path_end[i] = pe
+            goal_end[i] = ge
+            low[i] = _tp_cost_kernel(cfg, 0.0, pe, ge, 0.0)
+        order = _stable_argsort_kernel(low)  # ties keep the loop's order
     else:
         order = np.arange(nsamp)
     best = -1
@@ -112,18 +205,121 @@ def _revisited_search_kernel(
                     break  # every later bound is at least this one
                 # an earlier sample wins a tie
                 bound = best_cost if i > best else np.nextafter(best_cost, math.inf)
-        traj = buf[offsets[i] :]
-        cost, st, n = _tp_rollout_kernel(m, cfg, start, vel, samples[i], traj, row, bound)
-        npts[i] = n
+        # -- generateTrajectory of sample i (``_tp_check_kernel``), pose by pose --
+        row = offset[pair[i]]
+        n = steps[i]
+        at = offsets[i]
+        dt = cfg.sim_time / n
+        vx_s, vy_s = samples[i, 0], samples[i, 1]
+        pruning = c_o >= 0.0 and bound < math.inf
+        # a rolled-out sample's end pose is legal here (its bound is finite)
+        exact = not (pruning and low[i] >= bound)
+        x, y, vx, vy = x0, y0, vx0, vy0
+        path_dist = 0.0
+        goal_dist = 0.0
+        occ = 0.0
+        heading_diff = 0.0
+        st = KEPT
+        stored = n
+        for k in range(n):
+            if k > 0:
+                vx = _ramp_kernel(vx_s, vx, acc_x, dt)
+                vy = _ramp_kernel(vy_s, vy, acc_y, dt)
+                r = row + k - 1
+                if vy == 0.0:
+                    # as _tp_poses_kernel: the lateral term is a zero
+                    nx = x + (vx * trig[r, 0]) * dt
+                    ny = y + (vx * trig[r, 1]) * dt
+                else:
+                    nx = x + (vx * trig[r, 0] + vy * lateral[r, 0]) * dt
+                    ny = y + (vx * trig[r, 1] + vy * lateral[r, 1]) * dt
+                x = nx
+                y = ny
+            th = th_t[row + k]
+            buf[at + k, 0] = x
+            buf[at + k, 1] = y
+            buf[at + k, 2] = th
+            cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
+            if cx < 0:
+                st, stored = OFF_MAP, k
+                break
+            centre = float(data[cy, cx])
+            if point:
+                cell = data[cy, cx]
+                f = -2.0 if cell == 255 else (-1.0 if cell >= 253 else centre)
+            else:
+                # the vertex cells, as the original's WorldModel places the vertices
+                cos_th, sin_th = trig[row + k, 0], trig[row + k, 1]
+                h = 0
+                for v in range(nfoot):
+                    vx_c, vy_c = _world_to_cell_kernel(
+                        x + (fx[v] * cos_th - fy[v] * sin_th),
+                        y + (fx[v] * sin_th + fy[v] * cos_th),
+                        ox, oy, res, size_x, size_y,
+                    )  # fmt: skip
+                    cells[v, 0] = vx_c
+                    cells[v, 1] = vy_c
+                    h = (h * 31 + (-1 if vx_c < 0 else vy_c * size_x + vx_c)) & mask
+                found = False
+                while used[h]:
+                    found = True
+                    for v in range(nfoot):
+                        key = -1 if cells[v, 0] < 0 else cells[v, 1] * size_x + cells[v, 0]
+                        if keys[h, v] != key:
+                            found = False
+                            break
+                    if found:
+                        break
+                    h = (h + 1) & mask
+                if found:
+                    f = costs[h]
+                else:
+                    f = _outline_cost_kernel(data, block_max, shift, cells)
+                    if 2 * count[0] < keys.shape[0]:
+                        for v in range(nfoot):
+                            cx_v, cy_v = cells[v, 0], cells[v, 1]
+                            keys[h, v] = -1 if cx_v < 0 else cy_v * size_x + cx_v
+                        costs[h] = f
+                        used[h] = True
+                        count[0] += 1
+            if f < 0.0:
+                st, stored = (OFF_MAP if f == -3.0 else COLLISION), k
+                break
+            if exact:
+                occ = max(max(occ, f), centre)
+            if simple_attractor:
+                gdx = x - cfg.goal_x
+                gdy = y - cfg.goal_y
+                goal_dist = gdx * gdx + gdy * gdy
+            elif update[row + k]:
+                if heading_scoring:
+                    heading_diff = _tp_heading_diff_kernel(m, cx, cy, x, y, th)
+                path_dist = path_grid[cy, cx]
+                goal_dist = goal_grid[cy, cx]
+                if impossible <= goal_dist or impossible <= path_dist:
+                    st, stored = NO_PATH, k
+                    break
+            if exact and pruning:
+                exact = _tp_cost_kernel(cfg, occ, path_end[i], goal_end[i], heading_diff) < bound
+        npts[i] = stored
         status[i] = st
         if st != KEPT:
             continue
+        terms[i, 0] = path_dist
+        terms[i, 1] = goal_dist
+        terms[i, 3] = heading_diff
+        if not exact:
+            # legal, and costing at least the bound: not costed
+            continue
+        terms[i, 2] = occ
+        cost = _tp_cost_kernel(cfg, occ, path_dist, goal_dist, heading_diff)
         total[i] = cost
-        terms[i, :] = row
         if cost >= 0.0 and (best < 0 or cost < best_cost or (cost == best_cost and i < best)):
             best = i
             best_cost = cost
-            best_traj[:n] = traj[:n]
+            for k in range(n):
+                for c in range(3):
+                    best_traj[k, c] = buf[at + k, c]
     return best, best_cost
 
 
@@ -175,8 +371,10 @@ def search(
         msg = f"samples must be (N, 3) with N moving flags, got {smp.shape} {mov.shape}"
         raise ValueError(msg)
     n = smp.shape[0]
-    steps = _tp_steps_all_kernel(smp, cfg) if n else np.zeros(0, dtype=np.int64)
-    steps = np.where(mov, steps, 0)
+    start_v = np.ascontiguousarray(start, dtype=np.float64)
+    vel_v = np.ascontiguousarray(velocity, dtype=np.float64)
+    tab = heading_tables(smp, mov, cfg, start_v, vel_v)
+    steps = tab.steps
     offsets = np.zeros(n + 1, dtype=np.int64)
     longest = max(1, int(steps.max()) if n else 1)
     if keep_rollouts:
@@ -191,8 +389,6 @@ def search(
     data = np.ascontiguousarray(costmap.data)
     block_max = _block_max_kernel(data, BLOCK_SHIFT)
     m = rollout_map(costmap, footprint, block_max, path_grid, goal_grid, plan)
-    start_v = np.ascontiguousarray(start, dtype=np.float64)
-    vel_v = np.ascontiguousarray(velocity, dtype=np.float64)
 
     def run(lo: int, hi: int) -> tuple[int, float, F64]:
         own = buf if keep_rollouts else np.empty((longest, 3))
@@ -200,8 +396,10 @@ def search(
         out = SearchBuffers(
             offsets[lo:hi], own, status[lo:hi], total[lo:hi], terms[lo:hi], npts[lo:hi], traj
         )
+        part = tab._replace(pair=tab.pair[lo:hi], steps=tab.steps[lo:hi])
+        cache = footprint_cache(m.fx.shape[0])
         b, c = _revisited_search_kernel(
-            m, cfg, start_v, vel_v, smp[lo:hi], mov[lo:hi], out, not keep_rollouts
+            m, cfg, part, cache, start_v, vel_v, smp[lo:hi], mov[lo:hi], out, not keep_rollouts
         )
         return (lo + b if b >= 0 else -1), c, traj
 
