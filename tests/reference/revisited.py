@@ -169,3 +169,64 @@ def search(data, res, ox, oy, vertices, path_grid, goal_grid, plan_xy, start, ve
         if status == KEPT and cost >= 0 and (best < 0 or cost < best_cost):
             best, best_cost, best_poses = i, cost, poses
     return statuses, totals, best, best_poses
+
+
+def least_cost(path_grid, goal_grid, res, ox, oy, start, vel, sample, c) -> float:
+    """The least cost a legal rollout of ``sample`` can have: every pose made (legal or not),
+    the cost of the distances at the pose they come from with occ_cost and heading_diff 0;
+    inf when that pose is off the map or has no path."""
+    size_y, size_x = path_grid.shape
+    vx_s, vy_s, w_s = (float(v) for v in sample)
+    t_sim = c["sim_time"]
+    if c["heading_scoring"]:
+        n = int(t_sim / c["sim_granularity"] + 0.5)
+    else:
+        n = int(max(math.hypot(vx_s, vy_s) * t_sim / c["sim_granularity"],
+                    abs(w_s) / c["angular_sim_granularity"]) + 0.5)  # fmt: skip
+    n = max(n, 1)
+    dt = t_sim / n
+    x, y, th = (float(v) for v in start)
+    vx, vy, w = (float(v) for v in vel)
+    t = 0.0
+    end = None
+    for k in range(n):
+        if c["simple_attractor"] or not c["heading_scoring"] or c["hst"] <= t < c["hst"] + dt:
+            end = (x, y)
+        vx = ramp(vx_s, vx, c["acc_x"], dt)
+        vy = ramp(vy_s, vy, c["acc_y"], dt)
+        w = ramp(w_s, w, c["acc_th"], dt)
+        nx = x + (vx * math.cos(th) + vy * math.cos(math.pi / 2 + th)) * dt
+        ny = y + (vx * math.sin(th) + vy * math.sin(math.pi / 2 + th)) * dt
+        x, y, th = nx, ny, th + w * dt
+        t += dt
+    path = goal = 0.0
+    if end is not None:
+        cell = world_to_cell(end[0], end[1], ox, oy, res, size_x, size_y)
+        if cell is None:
+            return math.inf
+        if c["simple_attractor"]:
+            dx, dy = end[0] - float(c["goal_x"]), end[1] - float(c["goal_y"])
+            goal = dx * dx + dy * dy
+        else:
+            path = float(path_grid[cell[1], cell[0]])
+            goal = float(goal_grid[cell[1], cell[0]])
+            if goal >= c["impossible"] or path >= c["impossible"]:
+                return math.inf
+    return c["b_p"] * path + goal * c["b_g"]
+
+
+def skipped(lows, totals, best: int) -> list[bool]:
+    """Which moving samples a search rolled out from the least possible cost up leaves unseen:
+    those that cannot be legal (bound inf), and, when a best exists, those whose (bound, index)
+    comes after the best's (cost, index)."""
+    out = []
+    for i, low in enumerate(lows):
+        if low is None:
+            out.append(False)
+        elif low == math.inf:
+            out.append(True)
+        elif best >= 0:
+            out.append((low, i) > (totals[best], best))
+        else:
+            out.append(False)
+    return out
