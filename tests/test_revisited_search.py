@@ -37,8 +37,9 @@ def scene(seed: int) -> tuple[Costmap, np.ndarray, np.ndarray]:
     """A 60 x 60 map at 0.05 m of random lethal, unknown and inflated cells, a pose near its
     middle and a plan away from it."""
     rng = np.random.default_rng(seed)
-    data = rng.choice(np.array([0, 0, 0, 0, 0, 60, 200, 253, 254, 255], dtype=np.uint8),
-                      size=(60, 60), p=[0.3, 0.2, 0.15, 0.1, 0.05, 0.08, 0.05, 0.03, 0.03, 0.01])  # fmt: skip
+    odds = [0.3, 0.2, 0.15, 0.1, 0.05, 0.08, 0.05, 0.03, 0.03, 0.01]
+    costs = np.array([0, 0, 0, 0, 0, 60, 200, 253, 254, 255], dtype=np.uint8)
+    data = rng.choice(costs, size=(60, 60), p=odds)
     data[22:38, 20:40] = np.minimum(data[22:38, 20:40], 100)  # the robot starts clear
     pose = np.array([1.5 + rng.uniform(-0.05, 0.05), 1.5 + rng.uniform(-0.05, 0.05),
                      float(rng.uniform(-3, 3))])  # fmt: skip

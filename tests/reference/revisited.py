@@ -189,7 +189,7 @@ def least_cost(path_grid, goal_grid, res, ox, oy, start, vel, sample, c) -> floa
     vx, vy, w = (float(v) for v in vel)
     t = 0.0
     end = None
-    for k in range(n):
+    for _ in range(n):
         if c["simple_attractor"] or not c["heading_scoring"] or c["hst"] <= t < c["hst"] + dt:
             end = (x, y)
         vx = ramp(vx_s, vx, c["acc_x"], dt)

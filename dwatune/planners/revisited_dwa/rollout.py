@@ -35,12 +35,12 @@ CACHE_SLOTS = 1 << 15
 class FootprintCache(NamedTuple):
     """Exact footprint costs by vertex cells: slot ``s`` holds the tuple ``keys[s]`` (cell
     index ``my * size_x + mx`` per vertex, -1 off the map) when ``used[s]``, its cost in
-    ``costs[s]``; ``count[0]`` tuples are held. ``cells`` is scratch for one tuple's cells."""
+    ``costs[s]``; ``held[0]`` tuples are held. ``cells`` is scratch for one tuple's cells."""
 
     keys: I64
     costs: F64
     used: NDArray[np.bool_]
-    count: I64
+    held: I64
     cells: I64
 
 
@@ -54,7 +54,7 @@ def footprint_cache(vertices: int, slots: int = CACHE_SLOTS) -> FootprintCache:
         keys=np.empty((slots, k), dtype=np.int64),
         costs=np.empty(slots),
         used=np.zeros(slots, dtype=np.bool_),
-        count=np.zeros(1, dtype=np.int64),
+        held=np.zeros(1, dtype=np.int64),
         cells=np.empty((k, 2), dtype=np.int64),
     )
 

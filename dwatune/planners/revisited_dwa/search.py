@@ -109,7 +109,7 @@ def _revisited_search_kernel(
     data, block_max, fx, fy = m.data, m.block_max, m.fx, m.fy
     path_grid, goal_grid = m.path_grid, m.goal_grid
     res, ox, oy = m.resolution, m.origin_x, m.origin_y
-    keys, costs, used, count, cells = cache.keys, cache.costs, cache.used, cache.count, cache.cells
+    keys, costs, used, count, cells = cache.keys, cache.costs, cache.used, cache.held, cache.cells
     pair, steps, offset, scored = tab.pair, tab.steps, tab.offset, tab.scored
     th_t, trig, lateral, update = tab.th, tab.trig, tab.lateral, tab.update
     size_y, size_x = data.shape
