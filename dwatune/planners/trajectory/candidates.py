@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from dwatune._jit import kernel
 from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.planners.trajectory.search import (
     GROUP_ESCAPE,
@@ -104,51 +105,80 @@ def _step(span: float, samples: int) -> float:
     return math.copysign(math.inf, span) if span != 0.0 else math.nan
 
 
+@kernel
+def _np_max(a: float, b: float) -> float:
+    # np.maximum: NaN wins
+    return a if (a >= b or a != a) else b
+
+
+@kernel
+def _np_min(a: float, b: float) -> float:
+    return a if (a <= b or a != a) else b
+
+
+@kernel
+def _candidates_kernel(
+    vx_min: float, dvx: float, nvx: int, w_min: float, dw: float, nw: int, escaping: bool,
+    holonomic: bool, y_vels: F64, min_in_place: float, escape_vel: float,
+) -> tuple[F64, F64, NDArray[np.int8]]:  # fmt: skip
+    ws = np.empty(nw)
+    v = w_min
+    for j in range(nw):
+        if j > 0:
+            v += dw  # the original's repeated "+= step"
+        ws[j] = v
+    nfwd = 0 if escaping else nvx * nw + (2 if holonomic else 0)
+    nlat = y_vels.shape[0] if holonomic else 0
+    n = nfwd + nw + nlat + 1
+    samples = np.zeros((n, 3))
+    raw_w = np.zeros(n)
+    group = np.empty(n, dtype=np.int8)
+    r = 0
+    if not escaping:
+        vx = vx_min
+        for i in range(nvx):
+            if i > 0:
+                vx += dvx
+            for j in range(nw):
+                samples[r, 0] = vx
+                if j > 0:
+                    samples[r, 2] = ws[j - 1]
+                    raw_w[r] = ws[j - 1]
+                group[r] = GROUP_FORWARD
+                r += 1
+        if holonomic:
+            for vy in (0.1, -0.1):
+                samples[r, 0] = 0.1
+                samples[r, 1] = vy
+                group[r] = GROUP_HOLONOMIC
+                r += 1
+    for j in range(nw):
+        w = ws[j]
+        samples[r, 2] = _np_max(w, min_in_place) if w > 0 else _np_min(w, -1.0 * min_in_place)
+        raw_w[r] = w
+        group[r] = GROUP_IN_PLACE
+        r += 1
+    for j in range(nlat):
+        samples[r, 1] = y_vels[j]
+        group[r] = GROUP_LATERAL
+        r += 1
+    samples[r, 0] = escape_vel
+    group[r] = GROUP_ESCAPE
+    return samples, raw_w, group
+
+
 def candidates(
-    p: TrajectoryParams, win: Window, escaping: bool, y_vels: list[float]
+    p: TrajectoryParams, win: Window, escaping: bool, y_vels: F64
 ) -> tuple[F64, F64, NDArray[np.int8]]:
     """Return (samples (C, 3) as simulated, the unlimited w of each, group of each), in order.
 
     The in-place samples are simulated at ``w' = sign(w) max(|w|, min_in_place)`` (w = 0 gives
     ``-min_in_place``); their rules look at the unlimited ``w``. The list ends with the escape
-    sample.
+    sample. ``y_vels``: :func:`parse_y_vels` as a float64 array.
     """
-
-    def ramp(first: float, step: float, count: int) -> F64:
-        # add.accumulate sums left to right, as the original's repeated "+= step".
-        return np.add.accumulate(np.concatenate([[first], np.full(count - 1, step)]))
-
-    nvx, nw = p.vx_samples, p.vtheta_samples
-    ws = ramp(win.w_min, win.dw, nw)
-    blocks: list[F64] = []
-    if not escaping:
-        forward = np.zeros((nvx, nw, 4))
-        forward[:, :, 0] = ramp(win.vx_min, win.dvx, nvx)[:, None]
-        forward[:, 1:, 2] = ws[None, : nw - 1]
-        forward[:, :, 3] = forward[:, :, 2]
-        blocks.append(forward.reshape(-1, 4))
-        if p.holonomic_robot:
-            blocks.append(np.array([[0.1, 0.1, 0.0, 0.0], [0.1, -0.1, 0.0, 0.0]]))
-    mip = p.min_in_place_vel_theta
-    in_place = np.zeros((nw, 4))
-    in_place[:, 2] = np.where(ws > 0, np.maximum(ws, mip), np.minimum(ws, -1.0 * mip))
-    in_place[:, 3] = ws
-    blocks.append(in_place)
-    if p.holonomic_robot and y_vels:
-        lateral = np.zeros((len(y_vels), 4))
-        lateral[:, 1] = y_vels
-        blocks.append(lateral)
-    blocks.append(np.array([[p.escape_vel, 0.0, 0.0, 0.0]]))
-    groups = [GROUP_IN_PLACE] * nw
-    if not escaping:
-        holonomic = [GROUP_HOLONOMIC] * 2 if p.holonomic_robot else []
-        groups = [GROUP_FORWARD] * (nvx * nw) + holonomic + groups
-    if p.holonomic_robot:
-        groups += [GROUP_LATERAL] * len(y_vels)
-    groups.append(GROUP_ESCAPE)
-    arr = np.concatenate(blocks)
-    return (
-        np.ascontiguousarray(arr[:, :3]),
-        np.ascontiguousarray(arr[:, 3]),
-        np.array(groups, dtype=np.int8),
-    )
+    return _candidates_kernel(
+        float(win.vx_min), float(win.dvx), int(p.vx_samples), float(win.w_min), float(win.dw),
+        int(p.vtheta_samples), bool(escaping), bool(p.holonomic_robot),
+        np.ascontiguousarray(y_vels, dtype=np.float64), float(p.min_in_place_vel_theta),
+        float(p.escape_vel),
+    )  # fmt: skip

@@ -77,6 +77,30 @@ def _reach_max_kernel(
 
 
 @kernel
+def _reach_box_kernel(
+    data: NDArray[np.uint8], fx: F64, fy: F64, resolution: float, x0: int, y0: int, x1: int,
+    y1: int,
+) -> NDArray[np.uint8]:  # fmt: skip
+    """``_reach_max_kernel``'s values over the cells ``x0..x1`` by ``y0..y1`` alone, as
+    ``out[y - y0, x - x0]`` (the box must lie on the map): a rollout reads the cells near the
+    robot only, so the rest of the map is not filtered."""
+    r = 0.0
+    for i in range(fx.shape[0]):
+        r = max(r, math.hypot(fx[i], fy[i]))
+    k = math.ceil(r / resolution) + 1
+    size_y, size_x = data.shape
+    h = y1 - y0 + 1
+    w = x1 - x0 + 1
+    # the box grown by k cells each side, 255 off the map: every window the box needs
+    src = np.full((h + 2 * k, w + 2 * k), 255, dtype=np.uint8)
+    for yy in range(max(0, y0 - k), min(size_y, y1 + k + 1)):
+        for xx in range(max(0, x0 - k), min(size_x, x1 + k + 1)):
+            src[yy - y0 + k, xx - x0 + k] = data[yy, xx]
+    full = _column_max_kernel(_column_max_kernel(src, k), k)
+    return full[k : k + h, k : k + w].copy()
+
+
+@kernel
 def _edge_bound_kernel(
     block_max: NDArray[np.uint8], shift: int, x0: int, y0: int, x1: int, y1: int
 ) -> int:

@@ -17,9 +17,6 @@ import numpy as np
 from dwatune.errors import PlannerError
 from dwatune.planners.base import PlannerConfig
 from dwatune.planners.description import WindowDescription
-from dwatune.planners.shared.footprint_cost import footprint_cells
-from dwatune.planners.shared.grids import densify_plan, goal_distance_grid, path_distance_grid
-from dwatune.planners.shared.raster import block_max as block_maxima
 from dwatune.planners.trajectory.candidates import (
     candidates,
     parse_y_vels,
@@ -33,11 +30,10 @@ from dwatune.planners.trajectory.cycle import (
     SearchOutcome,
 )
 from dwatune.planners.trajectory.describe import trajectory_description
-from dwatune.planners.trajectory.footprint import BLOCK_SHIFT
 from dwatune.planners.trajectory.params import TrajectoryParams
-from dwatune.planners.trajectory.rollout import RETURNED_ESCAPE, RETURNED_LATERAL, step_counts
-from dwatune.planners.trajectory.scene import SearchBuffers, rollout_config, rollout_map
-from dwatune.planners.trajectory.search import GROUP_NAMES, _tp_search_kernel
+from dwatune.planners.trajectory.rollout import RETURNED_ESCAPE, RETURNED_LATERAL
+from dwatune.planners.trajectory.scene import rollout_config
+from dwatune.planners.trajectory.search import GROUP_NAMES, _tp_find_best_path_kernel
 from dwatune.types import F64, Decision, PlannerInput, SampleSet
 
 
@@ -62,7 +58,9 @@ class TrajectorySearch:
         self._footprint = footprint
         self._h = sim_period
         self._keep = keep_rollouts
-        self._y_vels = parse_y_vels(params.y_vels)
+        self._y_vels = np.array(parse_y_vels(params.y_vels), dtype=np.float64)
+        self._fx = np.ascontiguousarray(footprint[:, 0], dtype=np.float64)
+        self._fy = np.ascontiguousarray(footprint[:, 1], dtype=np.float64)
 
     def find_best_path(self, inp: SearchInput) -> SearchOutcome:
         """findBestPath from the float32 pose and odometry; updates ``inp.state``."""
@@ -71,41 +69,20 @@ class TrajectorySearch:
         f32 = as_float32
         x, y, th = f32(pose[0]), f32(pose[1]), f32(quat_yaw(float(pose[2])))
         vx, vy, w = f32(velocity[0]), f32(velocity[1]), f32(quat_yaw(float(velocity[2])))
-        cells = footprint_cells(costmap, self._footprint, x, y, th, fill=True)
-        within = np.zeros(costmap.data.shape, dtype=np.bool_)
-        within[cells[:, 1], cells[:, 0]] = True
-        dense = densify_plan(plan, costmap.resolution)
-        path_grid, _ = path_distance_grid(costmap, dense, within)
-        goal_grid, _ = goal_distance_grid(costmap, dense, None)
-
-        data = np.ascontiguousarray(costmap.data)
-        block_max = block_maxima(data, BLOCK_SHIFT)
         st = inp.state
         win = sampling_window(p, self._h, x, y, vx, w, (float(plan[-1, 0]), float(plan[-1, 1])))
         samples, raw_w, group = candidates(p, win, st.escaping, self._y_vels)
         cfg = rollout_config(p, costmap, plan)
-        m = rollout_map(costmap, self._footprint, block_max, path_grid, goal_grid, plan)
-        steps = step_counts(samples, cfg)
-        ncand = samples.shape[0]
-        if self._keep:
-            offsets = np.zeros(ncand + 1, dtype=np.int64)
-            np.cumsum(steps, out=offsets[1:])
-            buf = np.empty((int(offsets[-1]), 3))
-        else:
-            offsets = np.zeros(ncand + 1, dtype=np.int64)
-            buf = np.empty((int(steps.max()), 3))
-        status = np.zeros(ncand, dtype=np.int8)
-        total = np.full(ncand, np.nan)
-        terms = np.full((ncand, 4), np.nan)
-        npts = np.zeros(ncand, dtype=np.int64)
-        best_traj = np.empty((int(steps.max()), 3))
         stuck = np.array([st.stuck_left, st.stuck_right, st.stuck_left_strafe,
                           st.stuck_right_strafe], dtype=np.bool_)  # fmt: skip
-        out = SearchBuffers(offsets, buf, status, total, terms, npts, best_traj)
-        tried, best, returned, best_cost = _tp_search_kernel(
-            m, cfg, np.array([x, y, th]), np.array([vx, vy, w]), samples, raw_w, group, win.dw,
-            p.heading_lookahead, stuck, out, not self._keep,
+        m, (tried, best, returned, best_cost, out) = _tp_find_best_path_kernel(
+            np.ascontiguousarray(costmap.data), float(costmap.resolution),
+            float(costmap.origin_x), float(costmap.origin_y), self._fx, self._fy,
+            np.ascontiguousarray(plan, dtype=np.float64),
+            np.array([x, y, th]), np.array([vx, vy, w]), samples, raw_w, group, win.dw,
+            p.heading_lookahead, stuck, cfg, not self._keep,
         )  # fmt: skip
+        status, total, terms, npts = out.status, out.total, out.terms, out.npts
 
         best_sample = samples[best] if best >= 0 else None
         if returned == RETURNED_ESCAPE:
@@ -119,6 +96,7 @@ class TrajectorySearch:
         scales += [0.3] if p.heading_scoring else []
         rollouts = None
         if self._keep:
+            buf, offsets = out.buf, out.offsets
             rollouts = tuple(buf[offsets[i] : offsets[i] + npts[i]].copy() for i in range(tried))
         sample_set = SampleSet(
             vx=samples[:tried, 0].copy(),
@@ -132,7 +110,7 @@ class TrajectorySearch:
             group=group[:tried].copy(),
             group_names=GROUP_NAMES,
             chosen=best if commanded else -1,
-            chosen_rollout=best_traj[: npts[best]].copy() if commanded else None,
+            chosen_rollout=out.best_traj[: npts[best]].copy() if commanded else None,
             rollouts=rollouts,
         )
         window = [win.vx_min, win.vx_max, win.w_min, win.w_max]

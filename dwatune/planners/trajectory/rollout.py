@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dwatune._jit import kernel
+from dwatune.planners.shared.bfs import MARKED, _read_kernel
 from dwatune.planners.shared.raster import _line_clear_kernel, _world_to_cell_kernel
 from dwatune.planners.trajectory.footprint import _footprint_cost_above_kernel
 from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap
@@ -74,6 +75,18 @@ def _tp_heading_diff_kernel(
             gy = oy + (gy_c + 0.5) * res
             return abs(_normalize_angle_kernel(math.atan2(gy - y, gx - x) - heading))
     return DBL_MAX
+
+
+@kernel
+def _grid_kernel(m: RolloutMap, g: int, mx: int, my: int) -> float:
+    """Cell ``(mx, my)`` of the path (``g`` 0) or goal (1) grid, its search run as far as it
+    needs: the value the complete grid holds."""
+    size_y, size_x = m.data.shape
+    c = (my + 1) * (size_x + 2) + mx + 1
+    if m.flags[g, c] & MARKED:
+        return float(m.dist[g, c])
+    obstacle = float(size_x * size_y)
+    return _read_kernel(m.dist, m.flags, m.queue, m.state, g, size_x + 2, obstacle, mx, my)
 
 
 @kernel
@@ -168,10 +181,9 @@ def _tp_end_terms_kernel(
 ) -> tuple[float, float, bool]:
     """(path_dist, goal_dist) a legal rollout of the poses ``traj`` ends with, and False when
     it cannot be legal (the pose they come from is off the map or has no path)."""
-    path_grid, goal_grid = m.path_grid, m.goal_grid
     res, ox, oy = m.resolution, m.origin_x, m.origin_y
     simple_attractor = cfg.simple_attractor
-    size_y, size_x = path_grid.shape
+    size_y, size_x = m.data.shape
     k = traj.shape[0] - 1 if simple_attractor else scored
     if k < 0:
         return 0.0, 0.0, True
@@ -182,8 +194,8 @@ def _tp_end_terms_kernel(
         gdx = traj[k, 0] - cfg.goal_x
         gdy = traj[k, 1] - cfg.goal_y
         return 0.0, gdx * gdx + gdy * gdy, True
-    path_end = path_grid[cy, cx]
-    goal_end = goal_grid[cy, cx]
+    path_end = _grid_kernel(m, 0, cx, cy)
+    goal_end = _grid_kernel(m, 1, cx, cy)
     impossible = cfg.impossible_cost
     return path_end, goal_end, not (impossible <= goal_end or impossible <= path_end)
 
@@ -206,20 +218,22 @@ def _tp_bound_kernel(
 
 @kernel
 def _tp_check_kernel(
-    m: RolloutMap, cfg: RolloutConfig, reach: NDArray[np.uint8], traj: F64, trig: F64,
-    update: NDArray[np.bool_], n: int, scored: int, terms: F64, bound: float,
+    m: RolloutMap, cfg: RolloutConfig, reach: NDArray[np.uint8], reach_x: int, reach_y: int,
+    traj: F64, trig: F64, update: NDArray[np.bool_], n: int, scored: int, terms: F64,
+    bound: float,
 ) -> tuple[float, int, int]:  # fmt: skip
     """generateTrajectory's checks and cost of the ``n`` poses ``traj`` made by
     ``_tp_poses_kernel`` (with its ``trig``, ``update`` and ``scored``): see
-    ``_tp_rollout_kernel``. ``reach`` is ``_reach_max_kernel`` of the costmap for this
-    footprint (a pose whose cell holds less than 254 and at most the floor needs no outline),
-    or an array of another shape to look at every outline."""
+    ``_tp_rollout_kernel``. ``reach[j, i]`` is the footprint's reach (``_reach_max_kernel``)
+    from cell ``(reach_x + i, reach_y + j)``: a pose whose cell holds less than 254 and at
+    most the floor needs no outline; a pose outside ``reach`` (an empty one: every pose) looks
+    at its outline."""
     data, res, ox, oy = m.data, m.resolution, m.origin_x, m.origin_y
     fx, fy, block_max = m.fx, m.fy, m.block_max
-    path_grid, goal_grid = m.path_grid, m.goal_grid
     size_y, size_x = data.shape
     block_shift = _block_shift_kernel(size_x, size_y, block_max)
-    use_reach = reach.shape[0] == size_y and reach.shape[1] == size_x
+    reach_h, reach_w = reach.shape
+    dist, flags, width = m.dist, m.flags, size_x + 2
     c_o = cfg.occdist_scale
     impossible = cfg.impossible_cost
     heading_scoring = cfg.heading_scoring
@@ -241,7 +255,8 @@ def _tp_check_kernel(
         centre = float(data[cy, cx])
         # Legality alone: nothing below the lethal cost is looked for.
         floor = max(occ, centre) if exact else 253.0
-        near = float(reach[cy, cx]) if use_reach else 255.0
+        rx, ry = cx - reach_x, cy - reach_y
+        near = float(reach[ry, rx]) if 0 <= rx < reach_w and 0 <= ry < reach_h else 255.0
         if near < 254.0 and near <= floor:
             # no cell the outline can touch is lethal, unknown or above the floor
             f = floor
@@ -261,8 +276,19 @@ def _tp_check_kernel(
         elif update[k]:
             if heading_scoring:
                 heading_diff = _tp_heading_diff_kernel(m, cx, cy, x, y, th)
-            path_dist = path_grid[cy, cx]
-            goal_dist = goal_grid[cy, cx]
+            # the grids' values inline: a call per pose would pass (and count references to)
+            # every array of ``m``
+            c = (cy + 1) * width + cx + 1
+            if flags[0, c] & MARKED:
+                path_dist = dist[0, c]
+            else:
+                path_dist = _read_kernel(dist, flags, m.queue, m.state, 0, width, impossible,
+                                         cx, cy)  # fmt: skip
+            if flags[1, c] & MARKED:
+                goal_dist = dist[1, c]
+            else:
+                goal_dist = _read_kernel(dist, flags, m.queue, m.state, 1, width, impossible,
+                                         cx, cy)  # fmt: skip
             if impossible <= goal_dist or impossible <= path_dist:
                 return -2.0, NO_PATH, k
         if exact and prune:
@@ -280,19 +306,6 @@ def _tp_check_kernel(
         KEPT,
         n,
     )
-
-
-@kernel
-def _tp_reach_rollout_kernel(
-    m: RolloutMap, cfg: RolloutConfig, reach: NDArray[np.uint8], start: F64, vel: F64,
-    sample: F64, traj: F64, trig: F64, update: NDArray[np.bool_], terms: F64, bound: float,
-) -> tuple[float, int, int]:  # fmt: skip
-    """``_tp_rollout_kernel`` with the footprint's ``reach`` (see ``_tp_check_kernel``) and
-    scratch rows ``trig``, ``update`` (at least the sample's step count)."""
-    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
-    # First the poses alone (they do not depend on the costmap), with each one's trig.
-    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update)
-    return _tp_check_kernel(m, cfg, reach, traj, trig, update, n, scored, terms, bound)
 
 
 @kernel
@@ -323,10 +336,10 @@ def _tp_rollout_kernel(
     n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
     trig = np.empty((n, 2))
     update = np.empty(n, dtype=np.bool_)
+    # First the poses alone (they do not depend on the costmap), with each one's trig.
+    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update)
     no_reach = np.zeros((0, 0), dtype=np.uint8)
-    return _tp_reach_rollout_kernel(
-        m, cfg, no_reach, start, vel, sample, traj, trig, update, terms, bound
-    )
+    return _tp_check_kernel(m, cfg, no_reach, 0, 0, traj, trig, update, n, scored, terms, bound)
 
 
 @kernel

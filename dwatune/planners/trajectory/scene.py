@@ -15,6 +15,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from dwatune.planners.shared.bfs import LazyGrids
 from dwatune.types import F64, Costmap
 
 
@@ -22,7 +23,9 @@ class RolloutMap(NamedTuple):
     """The tick's map: costmap cells ``data[my, mx]`` with its resolution and origin, the
     footprint's vertices ``(fx, fy)`` (robot frame), ``block_max`` (:func:`~dwatune.planners.
     shared.raster.block_max` of ``data`` for some shift, read back from the shapes), the path
-    and goal distance grids (``data``'s shape) and the plan's points ``plan_xy`` (K, 2)."""
+    (0) and goal (1) distance grids as two :class:`~dwatune.planners.shared.bfs.LazyGrids`
+    searches (``dist``, ``flags``, ``queue``, ``state``: complete, or run as far as reads need)
+    and the plan's points ``plan_xy`` (K, 2)."""
 
     data: NDArray[np.uint8]
     resolution: float
@@ -31,8 +34,10 @@ class RolloutMap(NamedTuple):
     fx: F64
     fy: F64
     block_max: NDArray[np.uint8]
-    path_grid: F64
-    goal_grid: F64
+    dist: F64
+    flags: NDArray[np.uint8]
+    queue: NDArray[np.int64]
+    state: NDArray[np.int64]
     plan_xy: F64
 
 
@@ -141,13 +146,14 @@ def rollout_map(
     plan: F64,
 ) -> RolloutMap:
     """The tick's map from its costmap, the footprint's vertices (K, 2), ``block_max`` of the
-    costmap's cells, the distance grids (the costmap's shape) and the plan (K, 2 or 3)."""
+    costmap's cells, the complete distance grids (the costmap's shape) and the plan (K, 2 or 3)."""
     shape = costmap.data.shape
     if path_grid.shape != shape or goal_grid.shape != shape:
         msg = (
             f"grids must have the costmap's shape {shape}, got {path_grid.shape} {goal_grid.shape}"
         )
         raise ValueError(msg)
+    grids = LazyGrids.complete([np.asarray(g, dtype=np.float64) for g in (path_grid, goal_grid)])
     v = np.asarray(footprint, dtype=np.float64)
     if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 1:
         msg = f"footprint vertices must be (K, 2) with K >= 1, got {v.shape}"
@@ -166,7 +172,9 @@ def rollout_map(
         fx=np.ascontiguousarray(v[:, 0]),
         fy=np.ascontiguousarray(v[:, 1]),
         block_max=np.ascontiguousarray(block_max),
-        path_grid=np.ascontiguousarray(path_grid, dtype=np.float64),
-        goal_grid=np.ascontiguousarray(goal_grid, dtype=np.float64),
+        dist=grids.dist,
+        flags=grids.flags,
+        queue=grids.queue,
+        state=grids.state,
         plan_xy=np.ascontiguousarray(plan[:, :2], dtype=np.float64),
     )

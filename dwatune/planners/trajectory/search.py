@@ -16,7 +16,8 @@ from numpy.typing import NDArray
 
 from dwatune._jit import kernel
 from dwatune.planners.shared.raster import _world_to_cell_kernel
-from dwatune.planners.trajectory.footprint import _reach_max_kernel
+from dwatune.planners.trajectory.footprint import _reach_box_kernel
+from dwatune.planners.trajectory.grids import _tp_scene_kernel
 from dwatune.planners.trajectory.rollout import (
     DBL_MAX,
     KEPT,
@@ -26,6 +27,7 @@ from dwatune.planners.trajectory.rollout import (
     RETURNED_LATERAL,
     RETURNED_SAMPLING,
     RULE,
+    _grid_kernel,
     _tp_check_kernel,
     _tp_poses_kernel,
     _tp_steps_kernel,
@@ -44,15 +46,40 @@ GROUP_NAMES = ("forward", "holonomic", "in_place", "lateral", "escape")
 @kernel
 def _lookahead_kernel(m: RolloutMap, traj: F64, last: int, lookahead: float) -> float:
     """Goal-grid value at the end pose moved ``lookahead`` along its heading; NaN off the map."""
-    goal_grid, res, ox, oy = m.goal_grid, m.resolution, m.origin_x, m.origin_y
-    size_y, size_x = goal_grid.shape
+    res, ox, oy = m.resolution, m.origin_x, m.origin_y
+    size_y, size_x = m.data.shape
     th = traj[last, 2]
     xr = traj[last, 0] + lookahead * math.cos(th)
     yr = traj[last, 1] + lookahead * math.sin(th)
     cx, cy = _world_to_cell_kernel(xr, yr, ox, oy, res, size_x, size_y)
     if cx < 0:
         return math.nan
-    return float(goal_grid[cy, cx])
+    return _grid_kernel(m, 1, cx, cy)
+
+
+@kernel
+def _reach_box_kernel_for(
+    m: RolloutMap, cfg: RolloutConfig, start: F64, vel: F64, samples: F64
+) -> tuple[NDArray[np.uint8], int, int]:
+    """The footprint's reach over the cells any rollout of ``samples`` can visit, with the
+    box's first cell: a pose moves at most hypot(max |vx|, max |vy|) dt a step (each axis
+    ramps between the odometry and the sample), so less than that times sim_time in all."""
+    size_y, size_x = m.data.shape
+    speed = 0.0
+    for i in range(samples.shape[0]):
+        vx = max(abs(vel[0]), abs(samples[i, 0]))
+        vy = max(abs(vel[1]), abs(samples[i, 1]))
+        speed = max(speed, math.hypot(vx, vy))
+    d = speed * cfg.sim_time
+    res, ox, oy = m.resolution, m.origin_x, m.origin_y
+    x0, y0, x1, y1 = 0, 0, size_x - 1, size_y - 1
+    if d < 1e9:
+        # a cell of margin each side for rounding
+        x0 = max(x0, math.floor((start[0] - d - ox) / res) - 1)
+        y0 = max(y0, math.floor((start[1] - d - oy) / res) - 1)
+        x1 = min(x1, math.floor((start[0] + d - ox) / res) + 1)
+        y1 = min(y1, math.floor((start[1] + d - oy) / res) + 1)
+    return _reach_box_kernel(m.data, m.fx, m.fy, res, x0, y0, x1, y1), x0, y0
 
 
 @kernel
@@ -67,10 +94,10 @@ def _tp_search_kernel(
     dvtheta: float,
     lookahead: float,
     stuck: NDArray[np.bool_],
-    out: SearchBuffers,
     prune: bool,
-) -> tuple[int, int, int, float]:
-    """Run the search; fill the per-candidate outputs of every candidate tried.
+) -> tuple[int, int, int, float, SearchBuffers]:
+    """Run the search; return (candidates tried, best index or -1, which return was taken,
+    best cost, the candidates' outcomes).
 
     Every candidate tried gets its exact status. With ``prune``, a candidate is rolled out
     with the cost it must beat to be accepted as its bound (see ``_tp_rollout_kernel``): once
@@ -78,21 +105,27 @@ def _tp_search_kernel(
     cost (in the loop's order, each against the best before it: tests/test_trajectory.py
     checks that).
 
-    ``stuck`` = (stuck_left, stuck_right, stuck_left_strafe, stuck_right_strafe). ``out``
-    (:class:`~dwatune.planners.trajectory.scene.SearchBuffers`) gets the candidates' outcomes.
-    Returns (candidates tried, best index or -1, which return was taken, best cost).
+    ``stuck`` = (stuck_left, stuck_right, stuck_left_strafe, stuck_right_strafe). In the
+    :class:`~dwatune.planners.trajectory.scene.SearchBuffers`, candidate i's poses are rows
+    ``offsets[i]`` to ``offsets[i] + npts[i]`` of ``buf`` and the best's are also in
+    ``best_traj``.
     """
-    offsets, buf, status, total = out.offsets, out.buf, out.status, out.total
-    terms, npts, best_traj = out.terms, out.npts, out.best_traj
     ncand = samples.shape[0]
     row = np.empty(4, dtype=np.float64)
-    reach = _reach_max_kernel(m.data, m.fx, m.fy, m.resolution)
-    keep = offsets[ncand - 1] > 0 if ncand > 1 else False
     steps = np.empty(ncand, dtype=np.int64)
+    rows = np.zeros(ncand + 1, dtype=np.int64)
     longest = 1
     for i in range(ncand):
         steps[i] = _tp_steps_kernel(samples[i, 0], samples[i, 1], samples[i, 2], cfg)
         longest = max(longest, steps[i])
+        rows[i + 1] = rows[i] + steps[i]
+    status = np.zeros(ncand, dtype=np.int8)
+    total = np.full(ncand, math.nan)
+    terms = np.full((ncand, 4), math.nan)
+    npts = np.zeros(ncand, dtype=np.int64)
+    poses = np.empty((rows[ncand], 3))
+    out = SearchBuffers(rows, poses, status, total, terms, npts, np.empty((longest, 3)))
+    best_traj = out.best_traj
     # Every rollout starts at the start pose: when it is illegal there, every candidate fails
     # the same way at its first pose (a missing path is looked up at the first pose only
     # without heading_scoring).
@@ -103,33 +136,19 @@ def _tp_search_kernel(
     first_update = np.full(1, not cfg.heading_scoring)
     no_reach = np.zeros((0, 0), dtype=np.uint8)
     _, st0, _ = _tp_check_kernel(
-        m,
-        cfg,
-        no_reach,
-        first,
-        first_trig,
-        first_update,
-        1,
-        0 if first_update[0] else -1,
-        row,
-        math.inf,
-    )
+        m, cfg, no_reach, 0, 0, first, first_trig, first_update, 1,
+        0 if first_update[0] else -1, row, math.inf,
+    )  # fmt: skip
     if st0 != KEPT:
-        for i in range(ncand):
-            status[i] = st0
-            total[i] = math.nan
-            terms[i, :] = math.nan
-            npts[i] = 0
+        status[:] = st0
         if group[ncand - 1] == GROUP_ESCAPE:
-            return ncand, ncand - 1, RETURNED_ESCAPE, -1.0 if st0 != NO_PATH else -2.0
-        return ncand, -1, RETURNED_ESCAPE, -1.0
+            cost = -1.0 if st0 != NO_PATH else -2.0
+            return ncand, ncand - 1, RETURNED_ESCAPE, cost, out
+        return ncand, -1, RETURNED_ESCAPE, -1.0, out
+    reach, reach_x, reach_y = _reach_box_kernel_for(m, cfg, start, vel, samples)
 
-    # The candidates' poses, each from row ``rows[i]`` of ``poses`` (those of the forward and
-    # holonomic blocks made first; the others when their turn comes).
-    rows = np.zeros(ncand + 1, dtype=np.int64)
-    for i in range(ncand):
-        rows[i + 1] = rows[i] + steps[i]
-    poses = buf if keep else np.empty((rows[ncand], 3))
+    # The candidates' poses (those of the forward and holonomic blocks made first; the others
+    # when their turn comes).
     trig = np.empty((rows[ncand], 2))
     update = np.empty(rows[ncand], dtype=np.bool_)
     scored = np.full(ncand, -2, dtype=np.int64)
@@ -141,21 +160,18 @@ def _tp_search_kernel(
         scored[i] = _tp_poses_kernel(
             start, vel, samples[i], cfg, steps[i], poses[a:b], trig[a:b], update[a:b]
         )
-    # in the loop's order: each one pruned against the best before it
-    order = np.arange(nsort)
 
     best = -1
     best_cost = -1.0
     best_vy = 0.0
     heading_dist = DBL_MAX
     sorted_best = -1.0
-    for j in range(ncand):
-        i = order[j] if j < nsort else j
+    for i in range(ncand):
         g = group[i]
         prev = group[i - 1] if i > 0 else -1
-        if j == nsort:
+        if i == nsort:
             sorted_best = best_cost
-        if j >= nsort:
+        if i >= nsort:
             if best_cost >= 0.0 and g >= GROUP_LATERAL and prev <= GROUP_IN_PLACE:
                 if prune and best_cost > sorted_best:
                     # An in-place sample replaced a lateral best at a higher cost: cost the
@@ -164,14 +180,14 @@ def _tp_search_kernel(
                         if status[k] == KEPT and math.isnan(total[k]):
                             lo, hi = rows[k], rows[k + 1]
                             c, _, _ = _tp_check_kernel(
-                                m, cfg, reach, poses[lo:hi], trig[lo:hi], update[lo:hi],
-                                steps[k], scored[k], row, best_cost,
+                                m, cfg, reach, reach_x, reach_y, poses[lo:hi], trig[lo:hi],
+                                update[lo:hi], steps[k], scored[k], row, best_cost,
                             )  # fmt: skip
                             total[k] = c
                             terms[k, :] = row
-                return i, best, RETURNED_SAMPLING, best_cost
+                return i, best, RETURNED_SAMPLING, best_cost, out
             if best_cost >= 0.0 and g == GROUP_ESCAPE and prev == GROUP_LATERAL:
-                return i, best, RETURNED_LATERAL, best_cost
+                return i, best, RETURNED_LATERAL, best_cost, out
         a, b = rows[i], rows[i + 1]
         if scored[i] == -2:
             scored[i] = _tp_poses_kernel(
@@ -182,14 +198,13 @@ def _tp_search_kernel(
             # an earlier candidate wins a tie
             bound = best_cost if i > best else np.nextafter(best_cost, math.inf)
         cost, st, n = _tp_check_kernel(
-            m, cfg, reach, poses[a:b], trig[a:b], update[a:b], steps[i], scored[i], row, bound
-        )
+            m, cfg, reach, reach_x, reach_y, poses[a:b], trig[a:b], update[a:b], steps[i],
+            scored[i], row, bound,
+        )  # fmt: skip
         traj = poses[a:b]
         npts[i] = n
         if st != KEPT:
             status[i] = st
-            total[i] = math.nan
-            terms[i, :] = math.nan
         else:
             status[i] = KEPT
             total[i] = cost
@@ -236,4 +251,19 @@ def _tp_search_kernel(
             best_cost = cost
             best_vy = samples[i, 1]
             best_traj[:n] = traj[:n]
-    return ncand, best, RETURNED_ESCAPE, best_cost
+    return ncand, best, RETURNED_ESCAPE, best_cost, out
+
+
+@kernel
+def _tp_find_best_path_kernel(
+    data: NDArray[np.uint8], res: float, ox: float, oy: float, fx: F64, fy: F64, plan: F64,
+    start: F64, vel: F64, samples: F64, raw_w: F64, group: NDArray[np.int8], dvtheta: float,
+    lookahead: float, stuck: NDArray[np.bool_], cfg: RolloutConfig, prune: bool,
+) -> tuple[RolloutMap, tuple[int, int, int, float, SearchBuffers]]:  # fmt: skip
+    """findBestPath in one call: the tick's map (:func:`.grids._tp_scene_kernel`, the robot
+    at ``start``) and ``_tp_search_kernel`` on it."""
+    m = _tp_scene_kernel(data, res, ox, oy, fx, fy, plan, start[0], start[1], start[2])
+    found = _tp_search_kernel(
+        m, cfg, start, vel, samples, raw_w, group, dvtheta, lookahead, stuck, prune
+    )
+    return m, found
