@@ -4,7 +4,8 @@ The tick's map searches its path and goal grids only as far as reads need
 (:mod:`dwatune.planners.trajectory.grids`): whatever cells are read, in whatever order, each
 value is the one the complete MapGrid grid holds (with the footprint's cells within_robot in the
 path grid). The footprint's reach is filtered over the rollouts' box alone
-(``_reach_box_kernel``): inside the box it is the whole map's.
+(``_reach_box_kernel``): inside the box it is the whole map's. The local plan (window and
+pruning) is made in one kernel: it is the plain transform and pruning's.
 """
 
 import numpy as np
@@ -12,8 +13,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from dwatune.planners.shared.plan import prune_plan, transform_plan
 from dwatune.planners.trajectory.footprint import _reach_box_kernel
 from dwatune.planners.trajectory.grids import searched_map
+from dwatune.planners.trajectory.local_plan import local_plan
 from dwatune.planners.trajectory.rollout import _grid_kernel
 from dwatune.types import Costmap
 from tests.reference import footprint_cost as fpref
@@ -95,3 +98,21 @@ def test_reach_over_a_box_is_the_whole_maps(
     )  # fmt: skip
     whole = fpref.reach_max(data, vertices, cm.resolution)
     np.testing.assert_array_equal(got, whole[ya : yb + 1, xa : xb + 1])
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    cm=_costmaps(),
+    points=st.lists(st.tuples(*[st.floats(-4.0, 4.0)] * 3), max_size=12),
+    pose=st.tuples(st.floats(-3.0, 3.0), st.floats(-3.0, 3.0)),
+    prune=st.booleans(),
+)
+def test_local_plan_is_the_transform_then_the_pruning(
+    cm: Costmap, points: list, pose: tuple[float, float], prune: bool
+) -> None:
+    plan = np.array(points, dtype=np.float64).reshape(-1, 3)
+    robot = np.array([*pose, 0.0])
+    expected = transform_plan(plan, robot, cm)
+    if prune:
+        expected = prune_plan(expected, robot)
+    np.testing.assert_array_equal(local_plan(plan, robot, cm, prune), expected)

@@ -18,8 +18,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from dwatune.planners.shared.plan import prune_plan, transform_plan
 from dwatune.planners.trajectory.candidates import quat_yaw, shortest_angular_distance
+from dwatune.planners.trajectory.local_plan import local_plan
 from dwatune.planners.trajectory.rollout import rollout
 from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap
 from dwatune.planners.trajectory.state import TPState
@@ -134,9 +134,7 @@ class ControlCycle:
         p = self._p
         if inp.plan is None or inp.plan.shape[0] == 0:
             return Decision(_ZERO.copy(), DecisionStatus.NO_PLAN, "sampling"), None
-        plan = transform_plan(inp.plan, inp.pose, inp.costmap)
-        if p.prune_plan:
-            plan = prune_plan(plan, inp.pose)
+        plan = local_plan(inp.plan, inp.pose, inp.costmap, p.prune_plan)
         if plan.shape[0] == 0:
             return Decision(_ZERO.copy(), DecisionStatus.NO_PLAN, "sampling"), None
         x, y = float(inp.pose[0]), float(inp.pose[1])

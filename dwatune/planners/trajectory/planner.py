@@ -98,16 +98,18 @@ class TrajectorySearch:
         if self._keep:
             buf, offsets = out.buf, out.offsets
             rollouts = tuple(buf[offsets[i] : offsets[i] + npts[i]].copy() for i in range(tried))
+        # the kernel's arrays are this tick's own: views of them, not copies
+        vx, vy, omega = np.ascontiguousarray(samples[:tried].T)
         sample_set = SampleSet(
-            vx=samples[:tried, 0].copy(),
-            vy=samples[:tried, 1].copy(),
-            omega=samples[:tried, 2].copy(),
-            status=status[:tried].copy(),
-            terms=terms[:tried, :ncols].copy(),
+            vx=vx,
+            vy=vy,
+            omega=omega,
+            status=status[:tried],
+            terms=np.ascontiguousarray(terms[:tried, :ncols]),
             term_names=names,
             term_scales=np.array(scales),
-            total=total[:tried].copy(),
-            group=group[:tried].copy(),
+            total=total[:tried],
+            group=group[:tried],
             group_names=GROUP_NAMES,
             chosen=best if commanded else -1,
             chosen_rollout=out.best_traj[: npts[best]].copy() if commanded else None,
