@@ -125,12 +125,16 @@ def _tp_cost_kernel(
 @kernel
 def _tp_poses_kernel(
     start: F64, vel: F64, sample: F64, cfg: RolloutConfig, n: int, traj: F64, trig: F64,
-    update: NDArray[np.bool_],
+    update: NDArray[np.bool_], known: bool,
 ) -> int:  # fmt: skip
     """generateTrajectory's ``n`` poses from ``start`` (x, y, th) at odometry ``vel`` toward
     ``sample``, into ``traj`` (with each pose's cos and sin of th in ``trig``), as the original
     integrates them. ``update[k]``: pose k sets the path and goal distances (every pose, or with
     heading_scoring those whose time lies in [hst, hst + dt)). Returns the last such pose, or -1.
+
+    With ``known``, ``traj[:, 2]`` and ``trig`` already hold the headings and their cos and sin
+    (an earlier sample's with the same w and step count: the heading does not depend on vx or
+    vy), and only x and y are integrated.
     """
     acc_x, acc_y, acc_th = cfg.acc_x, cfg.acc_y, cfg.acc_theta
     sim_time = cfg.sim_time
@@ -146,7 +150,11 @@ def _tp_poses_kernel(
     trig_th = th
     scored = -1
     for k in range(n):
-        if th != trig_th:
+        if known:
+            th = traj[k, 2]
+            cos_th = trig[k, 0]
+            sin_th = trig[k, 1]
+        elif th != trig_th:
             cos_th = math.cos(th)
             sin_th = math.sin(th)
             trig_th = th
@@ -209,7 +217,7 @@ def _tp_bound_kernel(
     when it cannot be legal; ``traj``, ``trig``, ``update`` are scratch rows (at least its step
     count)."""
     n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
-    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update)
+    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update, False)
     path_end, goal_end, possible = _tp_end_terms_kernel(m, cfg, traj[:n], scored)
     if not possible:
         return math.inf
@@ -337,7 +345,7 @@ def _tp_rollout_kernel(
     trig = np.empty((n, 2))
     update = np.empty(n, dtype=np.bool_)
     # First the poses alone (they do not depend on the costmap), with each one's trig.
-    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update)
+    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update, False)
     no_reach = np.zeros((0, 0), dtype=np.uint8)
     return _tp_check_kernel(m, cfg, no_reach, 0, 0, traj, trig, update, n, scored, terms, bound)
 

@@ -83,6 +83,40 @@ def _reach_box_kernel_for(
 
 
 @kernel
+def _tp_make_poses_kernel(
+    i: int, start: F64, vel: F64, samples: F64, cfg: RolloutConfig, steps: NDArray[np.int64],
+    rows: NDArray[np.int64], poses: F64, trig: F64, update: NDArray[np.bool_],
+    headings: NDArray[np.int64],
+) -> int:  # fmt: skip
+    """Candidate i's poses into its rows (``_tp_poses_kernel``), the headings and their trig
+    copied from the last candidate made with the same w and step count: ``headings`` (-1 where
+    free, a power of two long, more than the candidates) is an open-addressing table of the
+    last candidate made for each (w, steps)."""
+    w, n = samples[i, 2], steps[i]
+    mask = headings.shape[0] - 1
+    slot = (hash(w) * 31 + n) & mask
+    while True:
+        j = headings[slot]
+        # the same bits: a w of -0.0 is not taken for 0.0
+        if j < 0 or (
+            steps[j] == n
+            and samples[j, 2] == w
+            and math.copysign(1.0, samples[j, 2]) == math.copysign(1.0, w)
+        ):
+            break
+        slot = (slot + 1) & mask
+    headings[slot] = i
+    a, b = rows[i], rows[i + 1]
+    known = j >= 0
+    if known:
+        poses[a:b, 2] = poses[rows[j] : rows[j + 1], 2]
+        trig[a:b] = trig[rows[j] : rows[j + 1]]
+    return _tp_poses_kernel(
+        start, vel, samples[i], cfg, steps[i], poses[a:b], trig[a:b], update[a:b], known
+    )
+
+
+@kernel
 def _tp_search_kernel(
     m: RolloutMap,
     cfg: RolloutConfig,
@@ -155,10 +189,13 @@ def _tp_search_kernel(
     nsort = 0
     while nsort < ncand and group[nsort] <= GROUP_HOLONOMIC:
         nsort += 1
+    size = 1
+    while size <= 2 * ncand:
+        size *= 2
+    headings = np.full(size, -1, dtype=np.int64)
     for i in range(nsort):
-        a, b = rows[i], rows[i + 1]
-        scored[i] = _tp_poses_kernel(
-            start, vel, samples[i], cfg, steps[i], poses[a:b], trig[a:b], update[a:b]
+        scored[i] = _tp_make_poses_kernel(
+            i, start, vel, samples, cfg, steps, rows, poses, trig, update, headings
         )
 
     best = -1
@@ -190,8 +227,8 @@ def _tp_search_kernel(
                 return i, best, RETURNED_LATERAL, best_cost, out
         a, b = rows[i], rows[i + 1]
         if scored[i] == -2:
-            scored[i] = _tp_poses_kernel(
-                start, vel, samples[i], cfg, steps[i], poses[a:b], trig[a:b], update[a:b]
+            scored[i] = _tp_make_poses_kernel(
+                i, start, vel, samples, cfg, steps, rows, poses, trig, update, headings
             )
         bound = math.inf
         if prune and best_cost >= 0.0 and g <= GROUP_HOLONOMIC:
