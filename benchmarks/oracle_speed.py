@@ -24,7 +24,8 @@ escape), ``moving`` or ``at rest`` (the odometry).
 into a temporary folder as the package ``dwatune_ref``, kept for the next run so its numba cache
 survives), each tick's two calls right after each other in every round (the order alternating),
 so that load elsewhere on the machine weighs on both alike; it prints the per-tick ratio this
-checkout / REF (median, p90, worst) and whether the two decide alike. Run from the repository
+checkout / REF (median, p90, worst), REF's own ratio to the C++ and whether the two decide
+alike (status, command and every sample's status). Run from the repository
 root::
 
     .venv/bin/python benchmarks/oracle_speed.py [--repeat 7] [--slowest 12] [--file F] [--clock C]
@@ -269,7 +270,7 @@ def print_against(
     """The table of per-tick ratios this checkout / ``ref`` (see the module docstring)."""
     table = Table(title=f"{name}: this checkout / {ref} per tick, timed in one process")
     for col in ("planner", "drive", "ticks", "median", "p90", "worst", "best", "us median",
-                f"{ref} us median", "decide alike"):  # fmt: skip
+                f"{ref} us median", f"{ref} / C++ median, p90, worst", "decide alike"):  # fmt: skip
         table.add_column(col, justify="right")
     for planner in dict.fromkeys(t.planner for t in ticks):
         for drive in ("differential", "holonomic"):
@@ -277,6 +278,7 @@ def print_against(
             if not rows:
                 continue
             ratios = [us[i] / ref_us[i] for i in rows]
+            cpp = [ref_us[i] / ticks[i].cpp_us for i in rows]
             agree = sum(
                 alike(ticks[i].build().plan(ticks[i].inp),
                       ref_ticks[i].build().plan(ref_ticks[i].inp))
@@ -286,7 +288,9 @@ def print_against(
                 planner, drive, f"{len(rows)}", f"{statistics.median(ratios):.2f}x",
                 f"{p90(ratios):.2f}x", f"{max(ratios):.2f}x", f"{min(ratios):.2f}x",
                 f"{statistics.median(us[i] for i in rows):.0f}",
-                f"{statistics.median(ref_us[i] for i in rows):.0f}", f"{agree} of {len(rows)}",
+                f"{statistics.median(ref_us[i] for i in rows):.0f}",
+                f"{statistics.median(cpp):.2f}x, {p90(cpp):.2f}x, {max(cpp):.2f}x",
+                f"{agree} of {len(rows)}",
             )  # fmt: skip
     con.print(table)
 

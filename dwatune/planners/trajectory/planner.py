@@ -66,9 +66,12 @@ class TrajectorySearch:
         """findBestPath from the float32 pose and odometry; updates ``inp.state``."""
         p = self._p
         costmap, plan, pose, velocity = inp.costmap, inp.plan, inp.pose, inp.velocity
-        f32 = as_float32
-        x, y, th = f32(pose[0]), f32(pose[1]), f32(quat_yaw(float(pose[2])))
-        vx, vy, w = f32(velocity[0]), f32(velocity[1]), f32(quat_yaw(float(velocity[2])))
+        # the pose and odometry through float32 at once: start (x, y, th), then (vx, vy, w)
+        both = np.array(
+            [pose[0], pose[1], quat_yaw(float(pose[2])), velocity[0], velocity[1],
+             quat_yaw(float(velocity[2]))], dtype=np.float32,
+        ).astype(np.float64)  # fmt: skip
+        x, y, th, vx, vy, w = both.tolist()
         st = inp.state
         win = sampling_window(p, self._h, x, y, vx, w, (float(plan[-1, 0]), float(plan[-1, 1])))
         samples, raw_w, group = candidates(p, win, st.escaping, self._y_vels)
@@ -79,7 +82,7 @@ class TrajectorySearch:
             np.ascontiguousarray(costmap.data), float(costmap.resolution),
             float(costmap.origin_x), float(costmap.origin_y), self._fx, self._fy,
             np.ascontiguousarray(plan, dtype=np.float64),
-            np.array([x, y, th]), np.array([vx, vy, w]), samples, raw_w, group, win.dw,
+            both[:3], both[3:], samples, raw_w, group, win.dw,
             p.heading_lookahead, stuck, cfg, not self._keep,
         )  # fmt: skip
         status, total, terms, npts = out.status, out.total, out.terms, out.npts
