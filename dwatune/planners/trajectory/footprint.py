@@ -129,23 +129,52 @@ def _footprint_cost_above_kernel(
     sin_th: float,
     floor: float,
 ) -> float:
+    """``_footprint_cost_scratch_kernel`` with its own scratch."""
+    cells = np.empty((fx.shape[0], 2), dtype=np.int64)
+    return _footprint_cost_scratch_kernel(
+        data, block_max, shift, resolution, origin_x, origin_y, fx, fy, x, y, th, cos_th,
+        sin_th, floor, cells,
+    )  # fmt: skip
+
+
+@kernel
+def _footprint_cost_scratch_kernel(
+    data: NDArray[np.uint8],
+    block_max: NDArray[np.uint8],
+    shift: int,
+    resolution: float,
+    origin_x: float,
+    origin_y: float,
+    fx: F64,
+    fy: F64,
+    x: float,
+    y: float,
+    th: float,
+    cos_th: float,
+    sin_th: float,
+    floor: float,
+    cells: NDArray[np.int64],
+) -> float:
     """The footprint cost at (x, y, th), or ``floor`` when the cost is known to be in [0, floor].
 
-    ``cos_th``/``sin_th`` are ``cos(th)``/``sin(th)``. Whenever the exact cost is negative or
-    above ``floor`` the exact cost is returned, so ``max(floor, result)`` and ``result < 0`` are
-    those of the exact cost. The edges are walked in the original's order (a vertex off the map
-    gives -3 unless an earlier edge gave -1 or -2); an edge (or, first, the whole footprint) whose
-    blocks hold nothing above ``floor`` and no 254 or 255 is not rasterised: it changes neither.
+    ``cos_th``/``sin_th`` are ``cos(th)``/``sin(th)``; ``cells`` is scratch for the vertices'
+    cells (at least one row per vertex). Whenever the exact cost is negative or above ``floor``
+    the exact cost is returned, so ``max(floor, result)`` and ``result < 0`` are those of the
+    exact cost. The edges are walked in the original's order (a vertex off the map gives -3
+    unless an earlier edge gave -1 or -2); an edge (or, first, the whole footprint) whose blocks
+    hold nothing above ``floor`` and no 254 or 255 is not rasterised: it changes neither.
     """
     size_y, size_x = data.shape
     k = fx.shape[0]
     if k < 3 or shift < 0:
         return _footprint_cost_kernel(data, resolution, origin_x, origin_y, fx, fy, x, y, th)
-    # First the whole footprint's box: in open space one look settles it.
+    # Each vertex's cell once, up to the first off the map (``off``); first the whole
+    # footprint's box: in open space one look settles it.
     lo_x = size_x
     lo_y = size_y
     hi_x = -1
     hi_y = -1
+    off = k
     for i in range(k):
         cx, cy = _world_to_cell_kernel(
             x + (fx[i] * cos_th - fy[i] * sin_th),
@@ -153,35 +182,29 @@ def _footprint_cost_above_kernel(
             origin_x, origin_y, resolution, size_x, size_y,
         )  # fmt: skip
         if cx < 0:
+            off = i
             break
+        cells[i, 0] = cx
+        cells[i, 1] = cy
         lo_x = min(lo_x, cx)
         hi_x = max(hi_x, cx)
         lo_y = min(lo_y, cy)
         hi_y = max(hi_y, cy)
-    else:
+    if off == k:
         bound = _edge_bound_kernel(block_max, shift, lo_x, lo_y, hi_x, hi_y)
         if bound < 254 and bound <= floor:
             return floor
-    first_x, first_y = _world_to_cell_kernel(
-        x + (fx[0] * cos_th - fy[0] * sin_th),
-        y + (fx[0] * sin_th + fy[0] * cos_th),
-        origin_x, origin_y, resolution, size_x, size_y,
-    )  # fmt: skip
-    if first_x < 0:
+    if off == 0:
         return -3.0
-    ax, ay = first_x, first_y
+    ax, ay = cells[0, 0], cells[0, 1]
     best = floor
     for i in range(k):
         if i + 1 < k:
-            bx, by = _world_to_cell_kernel(
-                x + (fx[i + 1] * cos_th - fy[i + 1] * sin_th),
-                y + (fx[i + 1] * sin_th + fy[i + 1] * cos_th),
-                origin_x, origin_y, resolution, size_x, size_y,
-            )  # fmt: skip
-            if bx < 0:
+            if i + 1 >= off:
                 return -3.0
+            bx, by = cells[i + 1, 0], cells[i + 1, 1]
         else:
-            bx, by = first_x, first_y
+            bx, by = cells[0, 0], cells[0, 1]
         bound = _edge_bound_kernel(block_max, shift, ax, ay, bx, by)
         if bound >= 254 or bound > floor:
             line = _line_cost_kernel(data, ax, ay, bx, by)

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from dwatune._jit import kernel
 from dwatune.planners.shared.bfs import MARKED, _read_kernel
 from dwatune.planners.shared.raster import _line_clear_kernel, _world_to_cell_kernel
-from dwatune.planners.trajectory.footprint import _footprint_cost_above_kernel
+from dwatune.planners.trajectory.footprint import _footprint_cost_scratch_kernel
 from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap
 from dwatune.types import F64
 
@@ -242,6 +242,7 @@ def _tp_check_kernel(
     block_shift = _block_shift_kernel(size_x, size_y, block_max)
     reach_h, reach_w = reach.shape
     dist, flags, width = m.dist, m.flags, size_x + 2
+    vertex_cells = np.empty((fx.shape[0], 2), dtype=np.int64)
     c_o = cfg.occdist_scale
     impossible = cfg.impossible_cost
     heading_scoring = cfg.heading_scoring
@@ -269,9 +270,9 @@ def _tp_check_kernel(
             # no cell the outline can touch is lethal, unknown or above the floor
             f = floor
         else:
-            f = _footprint_cost_above_kernel(
+            f = _footprint_cost_scratch_kernel(
                 data, block_max, block_shift, res, ox, oy, fx, fy, x, y, th, trig[k, 0],
-                trig[k, 1], floor,
+                trig[k, 1], floor, vertex_cells,
             )  # fmt: skip
             if f < 0.0:
                 return -1.0, (OFF_MAP if f == -3.0 else COLLISION), k
