@@ -368,15 +368,6 @@ def _vector3(name: str, value: ArrayLike) -> F64:
     return v
 
 
-def step_counts(samples: ArrayLike, cfg: RolloutConfig) -> NDArray[np.int64]:
-    """The number of poses generateTrajectory simulates for each sample (N, 3) ``(vx, vy, w)``."""
-    smp = np.ascontiguousarray(samples, dtype=np.float64)
-    if smp.ndim != 2 or smp.shape[1] != 3:
-        msg = f"samples must be (N, 3), got {smp.shape}"
-        raise ValueError(msg)
-    return _tp_steps_all_kernel(smp, cfg)
-
-
 @dataclass(frozen=True, slots=True)
 class Rollout:
     """One generateTrajectory: its cost (negative when illegal: -1 off the map or a collision,

@@ -94,7 +94,7 @@ def _tp_make_poses_kernel(
     last candidate made for each (w, steps)."""
     w, n = samples[i, 2], steps[i]
     mask = headings.shape[0] - 1
-    slot = (hash(w) * 31 + n) & mask
+    slot = ((hash(w) & mask) * 31 + n) & mask
     while True:
         j = headings[slot]
         # the same bits: a w of -0.0 is not taken for 0.0
