@@ -21,7 +21,7 @@ import numpy as np
 from dwatune.planners.trajectory.candidates import quat_yaw, shortest_angular_distance
 from dwatune.planners.trajectory.local_plan import local_plan
 from dwatune.planners.trajectory.rollout import rollout
-from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap
+from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap, SearchMap
 from dwatune.planners.trajectory.state import TPState
 from dwatune.types import F64, Costmap, Decision, DecisionStatus, PlannerInput, SampleSet
 
@@ -58,7 +58,7 @@ class SearchOutcome:
     ``timings`` (seconds) into every decision of the cycle.
     """
 
-    scene: RolloutMap
+    scene: RolloutMap | SearchMap
     config: RolloutConfig
     samples: SampleSet
     best: F64 | None

@@ -18,7 +18,7 @@ from dwatune.planners.shared.footprint_cost import _footprint_cells_kernel
 from dwatune.planners.shared.grids import _densify_plan_kernel, _path_seeds_kernel
 from dwatune.planners.shared.raster import _block_max_kernel
 from dwatune.planners.trajectory.footprint import BLOCK_SHIFT
-from dwatune.planners.trajectory.scene import RolloutMap
+from dwatune.planners.trajectory.scene import SearchMap
 from dwatune.types import F64, Costmap
 
 NOT_STOP = np.uint8(0xFF ^ int(STOP))
@@ -28,8 +28,8 @@ NOT_STOP = np.uint8(0xFF ^ int(STOP))
 def _tp_scene_kernel(
     data: np.ndarray, res: float, ox: float, oy: float, fx: F64, fy: F64, plan: F64, x: float,
     y: float, th: float,
-) -> RolloutMap:  # fmt: skip
-    """The tick's :class:`RolloutMap` for the robot at ``(x, y, th)`` and the local ``plan``
+) -> SearchMap:  # fmt: skip
+    """The tick's :class:`SearchMap` for the robot at ``(x, y, th)`` and the local ``plan``
     (K, 3): block maxima (``BLOCK_SHIFT``) and the two searches, none run yet."""
     size_y, size_x = data.shape
     seeds = _path_seeds_kernel(data, res, ox, oy, _densify_plan_kernel(plan, res))
@@ -56,7 +56,7 @@ def _tp_scene_kernel(
     for r in range(cells.shape[0]):
         c = (cells[r, 1] + 1) * width + cells[r, 0] + 1
         flags[0, c] &= NOT_STOP
-    return RolloutMap(
+    return SearchMap(
         data, res, ox, oy, fx, fy, _block_max_kernel(data, BLOCK_SHIFT), dist, flags, queue,
         state, np.ascontiguousarray(plan[:, :2]),
     )  # fmt: skip
@@ -64,7 +64,7 @@ def _tp_scene_kernel(
 
 def searched_map(
     costmap: Costmap, footprint: F64, plan: F64, x: float, y: float, th: float
-) -> RolloutMap:
+) -> SearchMap:
     """The tick's map for the robot at ``(x, y, th)``: the costmap, the footprint's vertices
     (K, 2), the local plan (K, 3) and both grids searched on demand (module docstring)."""
     v = np.asarray(footprint, dtype=np.float64)

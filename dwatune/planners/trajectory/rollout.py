@@ -18,7 +18,7 @@ from dwatune._jit import kernel
 from dwatune.planners.shared.bfs import MARKED, _read_kernel
 from dwatune.planners.shared.raster import _line_clear_kernel, _world_to_cell_kernel
 from dwatune.planners.trajectory.footprint import _footprint_cost_scratch_kernel
-from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap
+from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap, SearchMap, search_map
 from dwatune.types import F64
 
 KEPT = 0
@@ -61,7 +61,7 @@ def _tp_steps_kernel(vx_s: float, vy_s: float, w_s: float, cfg: RolloutConfig) -
 
 @kernel
 def _tp_heading_diff_kernel(
-    m: RolloutMap, cell_x: int, cell_y: int, x: float, y: float, heading: float
+    m: RolloutMap | SearchMap, cell_x: int, cell_y: int, x: float, y: float, heading: float
 ) -> float:
     """|angle| from ``heading`` to the farthest plan cell in clear line of sight, else DBL_MAX."""
     data, res, ox, oy, plan_xy = m.data, m.resolution, m.origin_x, m.origin_y, m.plan_xy
@@ -78,7 +78,7 @@ def _tp_heading_diff_kernel(
 
 
 @kernel
-def _grid_kernel(m: RolloutMap, g: int, mx: int, my: int) -> float:
+def _grid_kernel(m: SearchMap, g: int, mx: int, my: int) -> float:
     """Cell ``(mx, my)`` of the path (``g`` 0) or goal (1) grid, its search run as far as it
     needs: the value the complete grid holds."""
     size_y, size_x = m.data.shape
@@ -185,7 +185,7 @@ def _tp_poses_kernel(
 
 @kernel
 def _tp_end_terms_kernel(
-    m: RolloutMap, cfg: RolloutConfig, traj: F64, scored: int
+    m: SearchMap, cfg: RolloutConfig, traj: F64, scored: int
 ) -> tuple[float, float, bool]:
     """(path_dist, goal_dist) a legal rollout of the poses ``traj`` ends with, and False when
     it cannot be legal (the pose they come from is off the map or has no path)."""
@@ -210,7 +210,7 @@ def _tp_end_terms_kernel(
 
 @kernel
 def _tp_bound_kernel(
-    m: RolloutMap, cfg: RolloutConfig, start: F64, vel: F64, sample: F64, traj: F64, trig: F64,
+    m: SearchMap, cfg: RolloutConfig, start: F64, vel: F64, sample: F64, traj: F64, trig: F64,
     update: NDArray[np.bool_],
 ) -> float:  # fmt: skip
     """The least cost a legal rollout of ``sample`` can have (occ_cost and heading_diff 0), inf
@@ -226,7 +226,7 @@ def _tp_bound_kernel(
 
 @kernel
 def _tp_check_kernel(
-    m: RolloutMap, cfg: RolloutConfig, reach: NDArray[np.uint8], reach_x: int, reach_y: int,
+    m: SearchMap, cfg: RolloutConfig, reach: NDArray[np.uint8], reach_x: int, reach_y: int,
     traj: F64, trig: F64, update: NDArray[np.bool_], n: int, scored: int, terms: F64,
     bound: float,
 ) -> tuple[float, int, int]:  # fmt: skip
@@ -319,7 +319,7 @@ def _tp_check_kernel(
 
 @kernel
 def _tp_rollout_kernel(
-    m: RolloutMap,
+    m: SearchMap,
     cfg: RolloutConfig,
     start: F64,
     vel: F64,
@@ -382,7 +382,7 @@ class Rollout:
 
 
 def rollout(
-    m: RolloutMap,
+    m: RolloutMap | SearchMap,
     cfg: RolloutConfig,
     start: ArrayLike,
     velocity: ArrayLike,
@@ -390,14 +390,16 @@ def rollout(
     bound: float = math.inf,
 ) -> Rollout:
     """generateTrajectory of ``sample`` (vx, vy, w) from ``start`` (x, y, th) at the odometry
-    ``velocity`` on the tick's map ``m``; with a finite ``bound`` a legal rollout whose cost is
-    found to reach it is returned KEPT with cost NaN (see ``_tp_rollout_kernel``)."""
+    ``velocity`` on the tick's map ``m`` (complete grids or searched ones); with a finite
+    ``bound`` a legal rollout whose cost is found to reach it is returned KEPT with cost NaN
+    (see ``_tp_rollout_kernel``)."""
+    searched = m if isinstance(m, SearchMap) else search_map(m)
     smp = _vector3("sample", sample)
     n = int(_tp_steps_kernel(smp[0], smp[1], smp[2], cfg))
     traj = np.empty((n, 3))
     terms = np.full(4, np.nan)
     cost, status, k = _tp_rollout_kernel(
-        m, cfg, _vector3("start", start), _vector3("velocity", velocity), smp, traj, terms,
+        searched, cfg, _vector3("start", start), _vector3("velocity", velocity), smp, traj, terms,
         float(bound),
     )  # fmt: skip
     return Rollout(float(cost), int(status), traj[:k].copy(), terms)

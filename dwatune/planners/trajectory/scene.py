@@ -1,6 +1,7 @@
 """What TrajectoryPlanner's rollout kernels read and write, as named tuples numba takes whole.
 
-:class:`RolloutMap` is the tick's map (costmap, footprint, block maxima, distance grids, plan),
+:class:`RolloutMap` is the tick's map (costmap, footprint, block maxima, distance grids, plan)
+and :class:`SearchMap` the same with grids searched on demand (TrajectoryPlanner's),
 :class:`RolloutConfig` the cycle's constants (accelerations, simulation steps, cost weights,
 goal) and :class:`SearchBuffers` a search's per-sample outputs; they are passed to the kernels
 of :mod:`.rollout` and :mod:`.search` and to revisited DWA's search in place of long positional
@@ -23,9 +24,25 @@ class RolloutMap(NamedTuple):
     """The tick's map: costmap cells ``data[my, mx]`` with its resolution and origin, the
     footprint's vertices ``(fx, fy)`` (robot frame), ``block_max`` (:func:`~dwatune.planners.
     shared.raster.block_max` of ``data`` for some shift, read back from the shapes), the path
-    (0) and goal (1) distance grids as two :class:`~dwatune.planners.shared.bfs.LazyGrids`
-    searches (``dist``, ``flags``, ``queue``, ``state``: complete, or run as far as reads need)
-    and the plan's points ``plan_xy`` (K, 2)."""
+    and goal distance grids (``data``'s shape) and the plan's points ``plan_xy`` (K, 2)."""
+
+    data: NDArray[np.uint8]
+    resolution: float
+    origin_x: float
+    origin_y: float
+    fx: F64
+    fy: F64
+    block_max: NDArray[np.uint8]
+    path_grid: F64
+    goal_grid: F64
+    plan_xy: F64
+
+
+class SearchMap(NamedTuple):
+    """:class:`RolloutMap` with the path (0) and goal (1) grids as two
+    :class:`~dwatune.planners.shared.bfs.LazyGrids` searches (``dist``, ``flags``, ``queue``,
+    ``state``: complete, or run as far as reads need): the map TrajectoryPlanner's kernels
+    read."""
 
     data: NDArray[np.uint8]
     resolution: float
@@ -39,6 +56,15 @@ class RolloutMap(NamedTuple):
     queue: NDArray[np.int64]
     state: NDArray[np.int64]
     plan_xy: F64
+
+
+def search_map(m: RolloutMap) -> SearchMap:
+    """``m`` with its complete grids as searches with nothing left to search."""
+    grids = LazyGrids.complete([m.path_grid, m.goal_grid])
+    return SearchMap(
+        m.data, m.resolution, m.origin_x, m.origin_y, m.fx, m.fy, m.block_max, grids.dist,
+        grids.flags, grids.queue, grids.state, m.plan_xy,
+    )  # fmt: skip
 
 
 class RolloutConfig(NamedTuple):
@@ -146,14 +172,13 @@ def rollout_map(
     plan: F64,
 ) -> RolloutMap:
     """The tick's map from its costmap, the footprint's vertices (K, 2), ``block_max`` of the
-    costmap's cells, the complete distance grids (the costmap's shape) and the plan (K, 2 or 3)."""
+    costmap's cells, the distance grids (the costmap's shape) and the plan (K, 2 or 3)."""
     shape = costmap.data.shape
     if path_grid.shape != shape or goal_grid.shape != shape:
         msg = (
             f"grids must have the costmap's shape {shape}, got {path_grid.shape} {goal_grid.shape}"
         )
         raise ValueError(msg)
-    grids = LazyGrids.complete([np.asarray(g, dtype=np.float64) for g in (path_grid, goal_grid)])
     v = np.asarray(footprint, dtype=np.float64)
     if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 1:
         msg = f"footprint vertices must be (K, 2) with K >= 1, got {v.shape}"
@@ -172,9 +197,7 @@ def rollout_map(
         fx=np.ascontiguousarray(v[:, 0]),
         fy=np.ascontiguousarray(v[:, 1]),
         block_max=np.ascontiguousarray(block_max),
-        dist=grids.dist,
-        flags=grids.flags,
-        queue=grids.queue,
-        state=grids.state,
+        path_grid=np.ascontiguousarray(path_grid, dtype=np.float64),
+        goal_grid=np.ascontiguousarray(goal_grid, dtype=np.float64),
         plan_xy=np.ascontiguousarray(plan[:, :2], dtype=np.float64),
     )

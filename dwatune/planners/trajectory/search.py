@@ -32,7 +32,7 @@ from dwatune.planners.trajectory.rollout import (
     _tp_poses_kernel,
     _tp_steps_kernel,
 )
-from dwatune.planners.trajectory.scene import RolloutConfig, RolloutMap, SearchBuffers
+from dwatune.planners.trajectory.scene import RolloutConfig, SearchBuffers, SearchMap
 from dwatune.types import F64
 
 GROUP_FORWARD = 0
@@ -44,7 +44,7 @@ GROUP_NAMES = ("forward", "holonomic", "in_place", "lateral", "escape")
 
 
 @kernel
-def _lookahead_kernel(m: RolloutMap, traj: F64, last: int, lookahead: float) -> float:
+def _lookahead_kernel(m: SearchMap, traj: F64, last: int, lookahead: float) -> float:
     """Goal-grid value at the end pose moved ``lookahead`` along its heading; NaN off the map."""
     res, ox, oy = m.resolution, m.origin_x, m.origin_y
     size_y, size_x = m.data.shape
@@ -59,7 +59,7 @@ def _lookahead_kernel(m: RolloutMap, traj: F64, last: int, lookahead: float) -> 
 
 @kernel
 def _reach_box_kernel_for(
-    m: RolloutMap, cfg: RolloutConfig, start: F64, vel: F64, samples: F64
+    m: SearchMap, cfg: RolloutConfig, start: F64, vel: F64, samples: F64
 ) -> tuple[NDArray[np.uint8], int, int]:
     """The footprint's reach over the cells any rollout of ``samples`` can visit, with the
     box's first cell: a pose moves at most hypot(max |vx|, max |vy|) dt a step (each axis
@@ -118,7 +118,7 @@ def _tp_make_poses_kernel(
 
 @kernel
 def _tp_search_kernel(
-    m: RolloutMap,
+    m: SearchMap,
     cfg: RolloutConfig,
     start: F64,
     vel: F64,
@@ -296,7 +296,7 @@ def _tp_find_best_path_kernel(
     data: NDArray[np.uint8], res: float, ox: float, oy: float, fx: F64, fy: F64, plan: F64,
     start: F64, vel: F64, samples: F64, raw_w: F64, group: NDArray[np.int8], dvtheta: float,
     lookahead: float, stuck: NDArray[np.bool_], cfg: RolloutConfig, prune: bool,
-) -> tuple[RolloutMap, tuple[int, int, int, float, SearchBuffers]]:  # fmt: skip
+) -> tuple[SearchMap, tuple[int, int, int, float, SearchBuffers]]:  # fmt: skip
     """findBestPath in one call: the tick's map (:func:`.grids._tp_scene_kernel`, the robot
     at ``start``) and ``_tp_search_kernel`` on it."""
     m = _tp_scene_kernel(data, res, ox, oy, fx, fy, plan, start[0], start[1], start[2])
