@@ -95,7 +95,7 @@ def _revisited_search_kernel(
     ``out.terms`` rows get the raw cost terms of legal samples.
 
     Without ``prune`` every moving sample is rolled out in order. With it, each one's least
-    possible cost is found first (the distances its cost takes, occ_cost 0: ``_tp_bound_kernel``),
+    possible cost is found first (the distances its cost takes, occ_cost and heading 0),
     and the samples are rolled out from the lowest bound up, each with the best cost so far as
     its bound (see ``_tp_rollout_kernel``), until no sample left can beat the best (a lower
     cost, or the same cost at a lower index, as the loop in order keeps the first least cost):

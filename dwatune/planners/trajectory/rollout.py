@@ -209,22 +209,6 @@ def _tp_end_terms_kernel(
 
 
 @kernel
-def _tp_bound_kernel(
-    m: SearchMap, cfg: RolloutConfig, start: F64, vel: F64, sample: F64, traj: F64, trig: F64,
-    update: NDArray[np.bool_],
-) -> float:  # fmt: skip
-    """The least cost a legal rollout of ``sample`` can have (occ_cost and heading_diff 0), inf
-    when it cannot be legal; ``traj``, ``trig``, ``update`` are scratch rows (at least its step
-    count)."""
-    n = _tp_steps_kernel(sample[0], sample[1], sample[2], cfg)
-    scored = _tp_poses_kernel(start, vel, sample, cfg, n, traj, trig, update, False)
-    path_end, goal_end, possible = _tp_end_terms_kernel(m, cfg, traj[:n], scored)
-    if not possible:
-        return math.inf
-    return _tp_cost_kernel(cfg, 0.0, path_end, goal_end, 0.0)
-
-
-@kernel
 def _tp_check_kernel(
     m: SearchMap, cfg: RolloutConfig, reach: NDArray[np.uint8], reach_x: int, reach_y: int,
     traj: F64, trig: F64, update: NDArray[np.bool_], n: int, scored: int, terms: F64,
