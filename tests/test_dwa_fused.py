@@ -158,6 +158,24 @@ def test_the_fused_cycle_reports_collisions_off_map_and_no_path_as_the_list_does
     assert {SampleStatus.COLLISION, SampleStatus.OFF_MAP, SampleStatus.OSCILLATION} <= seen
 
 
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(cases(), st.integers(0, 2**32 - 1))
+def test_tables_kept_between_cycles_follow_a_costmap_changed_in_place(case, seed) -> None:
+    # The fused planner keeps what it derives from a costmap (search flags, block maxima) while
+    # the cells stay the same: a costmap whose cells change in place must not be read stale.
+    data, pose, plan, params, vel, flags, footprint = case
+    inp = PlannerInput(
+        Costmap(data.copy(), RES, ORIGIN, ORIGIN), np.array(pose), np.array(vel), plan
+    )
+    fast, general = _planners(params, footprint, flags, inp)
+    _same(fast.plan(inp), general.plan(inp))
+    rng = np.random.default_rng(seed)
+    x, y = rng.integers(0, SIZE, 2)
+    inp.costmap.data[max(0, y - 3) : y + 4, max(0, x - 3) : x + 4] = rng.choice([0, 200, 254])
+    _same(fast.plan(inp), general.plan(inp))
+    assert fast.get_state() == general.get_state()
+
+
 def test_a_plugin_list_or_a_reordered_one_takes_the_general_path() -> None:
     config = PlannerConfig(DWAParams(), FOOTPRINTS[0], 20.0)
     assert DWAPlanner(config)._static is not None

@@ -25,12 +25,17 @@ from dwatune.planners.dwa.critics._outline import MAX_CELLS
 from dwatune.planners.dwa.critics.base import Tick
 from dwatune.planners.dwa.critics.map_grid import _dwa_map_grids_kernel
 from dwatune.planners.dwa.critics.map_grid_critics import Grids
-from dwatune.planners.dwa.critics.obstacle import BLOCK_SHIFT, SPARSE_LEVELS, _obstacle_kernel
+from dwatune.planners.dwa.critics.obstacle import (
+    BLOCK_SHIFT,
+    SPARSE_LEVELS,
+    _obstacle_kernel,
+    _obstacle_tables_kernel,
+)
 from dwatune.planners.dwa.critics.oscillation import ONLY_FLAGS
 from dwatune.planners.dwa.generator import _rollout_kernel
 from dwatune.planners.dwa.params import DWAParams
 from dwatune.planners.dwa.scoring import Scored
-from dwatune.planners.shared.bfs import LazyGrids, _init_kernel
+from dwatune.planners.shared.bfs import LazyGrids, _start_kernel, _template_kernel
 from dwatune.planners.shared.grids import _densify_plan_kernel, _path_seeds_kernel
 from dwatune.planners.shared.velocity import _velocity_samples_kernel
 from dwatune.types import F64
@@ -72,10 +77,12 @@ def _seed_kernel(
     queue: I64,
     state: I64,
     lone: I64,
+    template: NDArray[np.uint8],
 ) -> int:
     """Grids.prepare into the buffers: 3 searches (path, goal, goal_front), 4 with alignment's
-    own (``separate``); returns how many, and ``lone`` the single seed of each search that has
-    one (padded cell; -1: several or none)."""
+    own (``separate``), on ``template`` (bfs._template_kernel of ``data >= 253``); returns how
+    many, and ``lone`` the single seed of each search that has one (padded cell; -1: several or
+    none)."""
     path = _path_seeds_kernel(
         data, resolution, origin_x, origin_y, _densify_plan_kernel(local, resolution)
     )
@@ -104,11 +111,11 @@ def _seed_kernel(
         for j in range(counts[k]):
             seeds_mx[offsets[k] + j] = src[first + j, 0]
             seeds_my[offsets[k] + j] = src[first + j, 1]
-    _init_kernel(
-        data >= 253, seeds_mx, seeds_my, offsets, dist[:g], flags[:g], queue[:g], state[:g]
+    width = data.shape[1] + 2
+    _start_kernel(
+        template, width, seeds_mx, seeds_my, offsets, dist[:g], flags[:g], queue[:g], state[:g]
     )
     # goal and goal_front have one seed each (or none)
-    width = data.shape[1] + 2
     lone[:] = -1
     for k in (1, 2):
         if counts[k]:
@@ -178,6 +185,11 @@ def _cycle_kernel(
     queue: I64,
     state: I64,
     info: I64,
+    template: NDArray[np.uint8],
+    block_max: NDArray[np.uint8],
+    sparse: NDArray[np.uint8],
+    cache: NDArray[np.uint8],
+    cached: NDArray[np.bool_],
 ) -> tuple[F64, F64]:
     limits = config[:6]
     ramp, sum_scores = config[6] != 0.0, config[7] != 0.0
@@ -188,7 +200,7 @@ def _cycle_kernel(
     lone = np.empty(dist.shape[0], dtype=np.int64)
     info[0] = _seed_kernel(
         data, resolution, origin_x, origin_y, local, front, aligned, separate, dist, flags,
-        queue, state, lone,
+        queue, state, lone, template,
     )  # fmt: skip
     info[1] = 0
     samples, status, steps = _generate_kernel(lo, hi, counts, limits)
@@ -241,7 +253,7 @@ def _cycle_kernel(
             _obstacle_kernel(
                 data, resolution, origin_x, origin_y, vx, vy, poses, trig, offsets, alive,
                 commands, obstacle[0], obstacle[1], obstacle[2], sum_scores, BLOCK_SHIFT,
-                SPARSE_LEVELS, MAX_CELLS, raw,
+                MAX_CELLS, block_max, sparse, cache, cached, raw,
             )  # fmt: skip
         elif c <= 5:
             if not walked:
@@ -323,8 +335,17 @@ class Cycle:
         return self.poses[self.offsets[i] : self.offsets[i + 1]]
 
 
+Tables = tuple[
+    NDArray[np.uint8], NDArray[np.uint8], NDArray[np.uint8], NDArray[np.uint8], NDArray[np.bool_]
+]
+NEIGHBOURHOODS = 64
+"""Neighbourhood maxima kept per costmap: half-widths 0 .. 63 blocks (wider ones are rebuilt
+each cycle)."""
+
+
 class Buffers:
-    """A planner's map-grid search buffers, reused while the costmap keeps its shape.
+    """A planner's map-grid search buffers, reused while the costmap keeps its shape, and what
+    the cycle kernel reads of the last costmap alone (:meth:`tables`).
 
     The grids of the last cycle live in them until the next one (the stop-rotate checks read
     them), so each planner has its own.
@@ -333,6 +354,9 @@ class Buffers:
     def __init__(self) -> None:
         self.shape: tuple[int, int] = (-1, -1)
         self.arrays: tuple[F64, NDArray[np.uint8], I64, I64] | None = None
+        self._data: NDArray[np.uint8] | None = None
+        self._vertices = -1
+        self._tables: Tables | None = None
 
     def get(self, shape: tuple[int, int]) -> tuple[F64, NDArray[np.uint8], I64, I64]:
         """Return the four buffers (dist, flags, queue, state) of 4 searches over ``shape``."""
@@ -347,6 +371,23 @@ class Buffers:
             )
             self.shape = shape
         return self.arrays
+
+    def tables(self, data: NDArray[np.uint8], vertices: int) -> Tables:
+        """The searches' starting flags (bfs._template_kernel of ``data >= 253``), the obstacle
+        critic's block maxima and sparse table of ``data`` for a footprint of ``vertices``, and
+        its cache of neighbourhood maxima; kept while ``data`` holds the same cells (compared
+        cell by cell: a costmap changed in place is never read through stale tables)."""
+        last = self._data
+        same = last is not None and last.shape == data.shape and np.array_equal(last, data)
+        if self._tables is None or not same or vertices != self._vertices:
+            size_y, size_x = data.shape
+            template = np.empty((size_y + 2) * (size_x + 2), dtype=np.uint8)
+            _template_kernel(data >= 253, template)
+            block_max, sparse = _obstacle_tables_kernel(data, BLOCK_SHIFT, SPARSE_LEVELS, vertices)
+            cache = np.empty((NEIGHBOURHOODS, *block_max.shape), dtype=np.uint8)
+            self._tables = (template, block_max, sparse, cache, np.zeros(len(cache), np.bool_))
+            self._data, self._vertices = data.copy(), vertices
+        return self._tables
 
 
 class Static:
@@ -409,6 +450,7 @@ def find_best_path(
     separate = targets is not local
     aligned = targets if separate and targets is not None else _NO_AXIS
     dist, flags, queue, state = buffers.get(costmap.data.shape)
+    tables = buffers.tables(costmap.data, static.vx.shape[0])
     info = np.zeros(3, dtype=np.int64)
     table, poses = _cycle_kernel(
         costmap.data,
@@ -433,6 +475,7 @@ def find_best_path(
         queue,
         state,
         info,
+        *tables,
     )
     if info[1]:
         msg = f"critic {_NAMES[int(info[1]) - 1]!r} rejected with costs it does not list"

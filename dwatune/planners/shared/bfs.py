@@ -32,21 +32,27 @@ WANTED = np.uint8(4)
 
 
 @kernel
-def _init_kernel(
-    blocked: BoolGrid, seeds_mx: I64, seeds_my: I64, offsets: I64, dist: F64, flags: U8,
-    queue: I64, state: I64,
-) -> None:  # fmt: skip
+def _template_kernel(blocked: BoolGrid, out: U8) -> None:
+    """``out``: the padded flags of a search over ``blocked`` before any seed (the border
+    MARKED, blocking cells STOP)."""
     size_y, size_x = blocked.shape
     width = size_x + 2
-    first = flags[0]
-    first[:] = MARKED
+    out[:] = MARKED
     for y in range(size_y):
         row = (y + 1) * width + 1
         for x in range(size_x):
-            first[row + x] = STOP if blocked[y, x] else 0
-    for g in range(1, offsets.shape[0] - 1):
-        flags[g, :] = first
+            out[row + x] = STOP if blocked[y, x] else 0
+
+
+@kernel
+def _start_kernel(
+    template: U8, width: int, seeds_mx: I64, seeds_my: I64, offsets: I64, dist: F64, flags: U8,
+    queue: I64, state: I64,
+) -> None:  # fmt: skip
+    """Search ``g`` on ``template``'s flags (:func:`_template_kernel`, rows ``width`` long)
+    from its seeds ``offsets[g]`` .. ``offsets[g + 1]``, none expanded yet."""
     for g in range(offsets.shape[0] - 1):
+        flags[g, :] = template
         tail = 0
         for s in range(offsets[g], offsets[g + 1]):
             c = (seeds_my[s] + 1) * width + seeds_mx[s] + 1
@@ -57,6 +63,18 @@ def _init_kernel(
                 tail += 1
         state[g, 0] = 0
         state[g, 1] = tail
+
+
+@kernel
+def _init_kernel(
+    blocked: BoolGrid, seeds_mx: I64, seeds_my: I64, offsets: I64, dist: F64, flags: U8,
+    queue: I64, state: I64,
+) -> None:  # fmt: skip
+    template = np.empty(flags.shape[1], dtype=np.uint8)
+    _template_kernel(blocked, template)
+    _start_kernel(
+        template, blocked.shape[1] + 2, seeds_mx, seeds_my, offsets, dist, flags, queue, state
+    )
 
 
 @kernel

@@ -37,6 +37,8 @@ from dwatune.planners.shared.footprint_cost import _footprint_cost_kernel
 from dwatune.planners.shared.raster import _block_max_kernel, _world_to_cell_kernel
 from dwatune.types import F64, Costmap
 
+U8 = NDArray[np.uint8]
+
 FOOTPRINT_COLLISION = -6.0
 CENTRE_OFF_MAP = -7.0
 
@@ -78,10 +80,16 @@ def _obstacle_kernel(
     max_factor: float,
     sum_scores: bool,
     shift: int,
-    sparse_levels: int,
     max_cells: float,
+    block_max: U8,
+    sparse: U8,
+    cache: U8,
+    cached: NDArray[np.bool_],
     out: F64,
 ) -> None:
+    # block_max and sparse: _obstacle_tables_kernel of data, shift (and the footprint's
+    # vertex count); cache[r] holds _neighbourhood_max_kernel(block_max, r) where cached[r]
+    # (filled here as needed: a planner keeps them while its costmap stays the same)
     size_y, size_x = data.shape
     n = alive.shape[0]
     nv = vx.shape[0]
@@ -120,9 +128,7 @@ def _obstacle_kernel(
                 r = (h + (1 << shift) - 1) >> shift
                 r_lo = min(r_lo, r)
                 r_hi = max(r_hi, r)
-    block_max = _block_max_kernel(data, shift) if blocks else np.zeros((1, 1), dtype=np.uint8)
     nby, nbx = block_max.shape
-    sparse = _sparse_table_kernel(block_max, sparse_levels if blocks else 0)
     # one table of block neighbourhood maxima per square size, built when first needed
     tables = np.zeros((max(r_hi - r_lo + 1, 0), nby, nbx), dtype=np.uint8)
     built = np.zeros(tables.shape[0], dtype=np.bool_)
@@ -138,7 +144,14 @@ def _obstacle_kernel(
         if h >= 0:
             t = ((h + (1 << shift) - 1) >> shift) - r_lo
             if not built[t]:
-                tables[t] = _neighbourhood_max_kernel(block_max, t + r_lo)
+                r = t + r_lo
+                if r < cache.shape[0]:
+                    if not cached[r]:
+                        cache[r] = _neighbourhood_max_kernel(block_max, r)
+                        cached[r] = True
+                    tables[t] = cache[r]
+                else:
+                    tables[t] = _neighbourhood_max_kernel(block_max, r)
                 built[t] = True
         square = tables[t] if h >= 0 else block_max
         sh = max(shift, 0)
@@ -203,6 +216,17 @@ def _obstacle_kernel(
         out[i] = cost
 
 
+@kernel
+def _obstacle_tables_kernel(data: U8, shift: int, levels: int, vertices: int) -> tuple[U8, U8]:
+    """The block maxima of ``data`` (blocks of ``2^shift`` cells) and their sparse table of
+    ``levels``, as :func:`_obstacle_kernel` reads them for a footprint of ``vertices``."""
+    if vertices >= 3 and shift >= 0:
+        block_max = _block_max_kernel(data, shift)
+        return block_max, _sparse_table_kernel(block_max, levels)
+    block_max = np.zeros((1, 1), dtype=np.uint8)
+    return block_max, _sparse_table_kernel(block_max, 0)
+
+
 def obstacle_costs(
     costmap: Costmap,
     footprint: Footprint,
@@ -220,6 +244,10 @@ def obstacle_costs(
     """
     out = np.full(alive.shape[0], np.nan)
     v = footprint.vertices
+    block_max, sparse = _obstacle_tables_kernel(
+        costmap.data, int(block_shift), SPARSE_LEVELS, v.shape[0]
+    )
+    none = np.zeros((0, *block_max.shape), dtype=np.uint8)
     _obstacle_kernel(
         costmap.data,
         float(costmap.resolution),
@@ -237,8 +265,11 @@ def obstacle_costs(
         float(max_scaling_factor),
         bool(sum_scores),
         int(block_shift),
-        SPARSE_LEVELS,
         MAX_CELLS,
+        block_max,
+        sparse,
+        none,
+        np.zeros(0, dtype=np.bool_),
         out,
     )
     return out
