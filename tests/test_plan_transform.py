@@ -1,7 +1,13 @@
+import math
+
 import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from dwatune.planners.shared.plan import prune_plan, transform_plan
 from dwatune.types import Costmap
+from tests.reference import plan as ref
 
 
 def _costmap(size: int = 40, res: float = 0.05) -> Costmap:
@@ -42,3 +48,25 @@ def test_prune_strictly_below_one_metre() -> None:
 
 def test_prune_everything_far() -> None:
     assert prune_plan(_line([3.0, 4.0]), np.zeros(3)).shape == (0, 3)
+
+
+@pytest.mark.kernels
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.floats(-3.0, 3.0) | st.just(math.nan), st.floats(-3.0, 3.0), st.floats(-4.0, 4.0)
+        ),
+        max_size=30,
+    ),
+    st.floats(-2.0, 2.0),
+    st.floats(-2.0, 2.0),
+    st.sampled_from([(40, 0.05), (10, 0.1), (7, 0.3)]),
+)
+def test_window_kernel_matches_the_numpy_reference(points, px, py, grid) -> None:
+    plan = np.array(points, dtype=np.float64).reshape(-1, 3)
+    pose = np.array([px, py, 0.3])
+    cm = _costmap(*grid)
+    np.testing.assert_array_equal(
+        transform_plan(plan, pose, cm), ref.transform_plan(plan, pose, cm)
+    )

@@ -11,6 +11,7 @@ import hashlib
 
 import numpy as np
 
+from dwatune._jit import kernel
 from dwatune.types import F64, Costmap, PlannerInput
 
 
@@ -43,17 +44,31 @@ def transform_plan(plan: F64, pose: F64, costmap: Costmap) -> F64:
     """
     _check(plan, pose)
     half = max(costmap.size_x * costmap.resolution / 2.0, costmap.size_y * costmap.resolution / 2.0)
-    threshold = half * half
-    dx = pose[0] - plan[:, 0]
-    dy = pose[1] - plan[:, 1]
-    outside = dx * dx + dy * dy > threshold
-    inside_idx = np.flatnonzero(~outside)
-    if inside_idx.size == 0:
-        return plan[:0].copy()
-    start = int(inside_idx[0])
-    beyond = np.flatnonzero(outside[start:])
-    stop = plan.shape[0] if beyond.size == 0 else start + int(beyond[0]) + 1
+    p = np.ascontiguousarray(plan, dtype=np.float64)
+    start, stop = _window_kernel(p, float(pose[0]), float(pose[1]), half * half)
     return plan[start:stop].copy()
+
+
+@kernel
+def _window_kernel(plan: F64, x: float, y: float, threshold: float) -> tuple[int, int]:
+    """transform_plan's span: from the first point not beyond ``threshold`` (squared distance
+    to (x, y); NaN is not beyond) to the first one beyond it after that, included."""
+    n = plan.shape[0]
+    start = 0
+    while start < n:
+        dx, dy = x - plan[start, 0], y - plan[start, 1]
+        if not dx * dx + dy * dy > threshold:
+            break
+        start += 1
+    if start == n:
+        return 0, 0
+    stop = start + 1
+    while stop < n:
+        dx, dy = x - plan[stop, 0], y - plan[stop, 1]
+        stop += 1
+        if dx * dx + dy * dy > threshold:
+            break
+    return start, stop
 
 
 def prune_plan(plan: F64, pose: F64) -> F64:
