@@ -122,9 +122,11 @@ def test_obstacle_shortcut_keeps_failures_in_open_space_and_at_the_edge() -> Non
     assert costs.tolist() == [0.0, -6.0, 200.0]
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.sampled_from([0.0, 0.325, 0.6]))
-def test_four_map_grids_in_one_walk_match_one_critic_at_a_time(seed, fpd) -> None:
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0.0, 0.325, 0.6, 1.5, math.nan]), st.booleans())
+def test_four_map_grids_in_one_walk_match_one_critic_at_a_time(seed, fpd, nan) -> None:
+    # the walk skips the shifted points of poses far enough inside the map (but the last):
+    # shifts of a few cells to most of the map, NaN headings and a NaN shift must not matter
     rng = np.random.default_rng(seed)
     cm = _costmap(rng, 1.0)
     n = SIZE * SIZE
@@ -135,6 +137,8 @@ def test_four_map_grids_in_one_walk_match_one_critic_at_a_time(seed, fpd) -> Non
         g[rng.random((SIZE, SIZE)) < 0.1] = n + 1
         grids.append(g)
     rolled = _rollouts(rng, 15)
+    if nan and rolled.trig.shape[0]:
+        rolled.trig[rng.integers(0, rolled.trig.shape[0], 3)] = math.nan
     alive = rng.random(15) < 0.85
     got = dwa_map_grid_costs(cm, LazyGrids.complete(grids), (0, 1, 2, 3), rolled, alive, fpd)
     for c, grid in enumerate(grids):

@@ -183,7 +183,19 @@ def _dwa_map_grids_kernel(
     unreachable = obstacle + 1.0
     front, align, path, goal = rows[0], rows[1], rows[2], rows[3]
     cells = np.empty(poses.shape[0], dtype=np.int64)
+    # each padded cell's column and row too: a division by the row length costs more than
+    # the rest of a read
+    cell_x = np.empty(poses.shape[0], dtype=np.int64)
+    cell_y = np.empty(poses.shape[0], dtype=np.int64)
     shifted = np.full(alive.shape[0], -1, dtype=np.int64)  # -1 off the map, -2 no poses
+    shifted_x = np.zeros(alive.shape[0], dtype=np.int64)
+    shifted_y = np.zeros(alive.shape[0], dtype=np.int64)
+    # A pose this many cells inside every border keeps its shifted point on the map (the
+    # shift moves it at most |xshift|, and a cell's margin covers any rounding), so only the
+    # last shifted point and those of poses nearer a border need computing.
+    margin = size_x + size_y  # none (a NaN or huge shift)
+    if abs(xshift) / resolution < margin:
+        margin = math.ceil(abs(xshift) / resolution) + 1
     for i in range(alive.shape[0]):
         if not alive[i]:
             continue
@@ -191,22 +203,32 @@ def _dwa_map_grids_kernel(
         if last == first:
             shifted[i] = -2
             continue
+        fx = fy = -1
+        on = True
         for p in range(first, last):
             mx, my = _world_to_cell_kernel(
                 poses[p, 0], poses[p, 1], origin_x, origin_y, resolution, size_x, size_y
             )
-            cells[p] = -1 if mx < 0 else (my + 1) * width + mx + 1
-        fx = fy = -1
-        for p in range(first, last):
+            if mx < 0:
+                cells[p] = -1
+            else:
+                cells[p] = (my + 1) * width + mx + 1
+                cell_x[p], cell_y[p] = mx + 1, my + 1
+            if not on:
+                continue
+            inside = margin <= mx < size_x - margin and margin <= my < size_y - margin
+            c, sn = trig[p, 0], trig[p, 1]
+            if inside and p < last - 1 and c == c and sn == sn:
+                continue
             px, py = poses[p, 0], poses[p, 1]
             if xshift != 0.0:
-                px = px + xshift * trig[p, 0]
-                py = py + xshift * trig[p, 1]
+                px = px + xshift * c
+                py = py + xshift * sn
             fx, fy = _world_to_cell_kernel(px, py, origin_x, origin_y, resolution, size_x, size_y)
-            if fx < 0:
-                break
-        if fx >= 0:
+            on = fx >= 0
+        if on:
             shifted[i] = (fy + 1) * width + fx + 1
+            shifted_x[i], shifted_y[i] = fx + 1, fy + 1
     # each lone search's box: its seed and every cell read from it
     g_count = dist.shape[0]
     boxes = np.empty((g_count, 4), dtype=np.int64)
@@ -217,21 +239,19 @@ def _dwa_map_grids_kernel(
     for i in range(alive.shape[0]):
         if not alive[i]:
             continue
-        c = shifted[i]
-        if c >= 0:
+        if shifted[i] >= 0:
             for g in (front, align):
                 if lone[g] >= 0:
-                    x, y = c % width, c // width
+                    x, y = shifted_x[i], shifted_y[i]
                     boxes[g, 0], boxes[g, 1] = min(boxes[g, 0], x), min(boxes[g, 1], y)
                     boxes[g, 2], boxes[g, 3] = max(boxes[g, 2], x), max(boxes[g, 3], y)
         for g in (path, goal):
             if lone[g] < 0:
                 continue
             for p in range(offsets[i], offsets[i + 1]):
-                c = cells[p]
-                if c < 0:
+                if cells[p] < 0:
                     break
-                x, y = c % width, c // width
+                x, y = cell_x[p], cell_y[p]
                 boxes[g, 0], boxes[g, 1] = min(boxes[g, 0], x), min(boxes[g, 1], y)
                 boxes[g, 2], boxes[g, 3] = max(boxes[g, 2], x), max(boxes[g, 3], y)
     monotone = np.zeros(flags.shape, dtype=np.bool_)
@@ -275,7 +295,7 @@ def _dwa_map_grids_kernel(
         else:
             for k, g in ((0, front), (1, align)):
                 if monotone[g, c]:
-                    out[i, k] = abs(c % width - seed_x[g]) + abs(c // width - seed_y[g])
+                    out[i, k] = abs(shifted_x[i] - seed_x[g]) + abs(shifted_y[i] - seed_y[g])
                 else:
                     out[i, k] = dist[g, c] if flags[g, c] & MARKED else unreachable
         path_cost = goal_cost = 0.0
@@ -288,7 +308,7 @@ def _dwa_map_grids_kernel(
                 break
             if not path_done:
                 if monotone[path, c]:
-                    value = float(abs(c % width - seed_x[path]) + abs(c // width - seed_y[path]))
+                    value = float(abs(cell_x[p] - seed_x[path]) + abs(cell_y[p] - seed_y[path]))
                 else:
                     value = dist[path, c] if flags[path, c] & MARKED else unreachable
                 if value == obstacle:
@@ -300,7 +320,7 @@ def _dwa_map_grids_kernel(
                 path_cost = value
             if not goal_done:
                 if monotone[goal, c]:
-                    value = float(abs(c % width - seed_x[goal]) + abs(c // width - seed_y[goal]))
+                    value = float(abs(cell_x[p] - seed_x[goal]) + abs(cell_y[p] - seed_y[goal]))
                 else:
                     value = dist[goal, c] if flags[goal, c] & MARKED else unreachable
                 if value == obstacle:
