@@ -5,7 +5,8 @@ Generates the synthetic robot of ``read.py`` (an ellipse in a walled room: /odom
 and replays each through ``dwa`` with its default parameters (3 x 10 x 20 samples, the default
 round footprint of radius 0.46 m; ``--profile`` to use a profile file instead) at 20 Hz, each
 in its own process (one core: numba and BLAS limited to one thread) so that peak RSS is that
-replay's alone. Prints ticks/s, multiples of real time, the share of the wall time spent
+replay's alone. Prints ticks/s (by the wall clock, and by the process's CPU time, which a loaded
+machine does not inflate as much), multiples of real time, the share of the wall time spent
 opening and decoding the recording and resampling it, updating the costmap, and planning, and
 the peak RSS. The aim: at least 500 ticks/s (25x real time) and flat memory.
 
@@ -41,7 +42,7 @@ def child(path: Path, planner: str, profile: Path | None) -> dict[str, float]:
     """Replay ``path`` in this process; return the timings and peak RSS."""
     from dwatune.replay import prepare_replay
 
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     replay = prepare_replay([path], planner, [] if profile is None else [profile])
     opened = time.perf_counter()
     ticks = costmap_ms = plan_ms = 0.0
@@ -52,6 +53,7 @@ def child(path: Path, planner: str, profile: Path | None) -> dict[str, float]:
     end = time.perf_counter()
     return {
         "ticks": ticks,
+        "cpu_s": time.process_time() - cpu_start,
         "open_s": opened - start,
         "loop_s": end - opened,
         "costmap_s": costmap_ms / 1e3,
@@ -129,8 +131,8 @@ def main() -> None:
            "OPENBLAS_NUM_THREADS": "1"}  # fmt: skip
     setting = "defaults" if profile is None else profile.name
     table = Table(title=f"replay through {args.planner} ({setting}) at 20 Hz")
-    for col in ("recording", "ticks", "ticks/s", "x real time", "open+decode", "ticks+rows",
-                "costmap", "planning", "peak RSS MB"):  # fmt: skip
+    for col in ("recording", "ticks", "ticks/s", "ticks/CPU s", "x real time", "open+decode",
+                "ticks+rows", "costmap", "planning", "peak RSS MB"):  # fmt: skip
         table.add_column(col, justify="right")
     sweeps = []
     for minutes in args.minutes:
@@ -154,6 +156,7 @@ def main() -> None:
             f"{minutes:g} min",
             f"{r['ticks']:.0f}",
             f"{rate:.0f}",
+            f"{r['ticks'] / r['cpu_s']:.0f}",
             f"{rate / 20.0:.1f}",
             f"{100 * r['open_s'] / total:.0f} %",
             f"{100 * rest / total:.0f} %",
@@ -181,6 +184,8 @@ def main() -> None:
               "at most 1.2); the median of the configurations after the first.")  # fmt: skip
     con.print("ticks+rows: resampling the recording into ticks, moving scans and plans into odom, "
               "and building each tick's result row (clearance included).")  # fmt: skip
+    con.print("ticks/CPU s: ticks over the replay's process CPU time (open included), which other "
+              "processes on a loaded machine do not inflate as they do the wall time.")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -335,6 +335,18 @@ class Cycle:
         return self.poses[self.offsets[i] : self.offsets[i + 1]]
 
 
+@kernel
+def _tables_kernel(
+    data: NDArray[np.uint8], vertices: int
+) -> tuple[NDArray[np.uint8], NDArray[np.uint8], NDArray[np.uint8]]:
+    """:meth:`Buffers.tables`' template, block maxima and sparse table of ``data``."""
+    size_y, size_x = data.shape
+    template = np.empty((size_y + 2) * (size_x + 2), dtype=np.uint8)
+    _template_kernel(data >= 253, template)
+    block_max, sparse = _obstacle_tables_kernel(data, BLOCK_SHIFT, SPARSE_LEVELS, vertices)
+    return template, block_max, sparse
+
+
 Tables = tuple[
     NDArray[np.uint8], NDArray[np.uint8], NDArray[np.uint8], NDArray[np.uint8], NDArray[np.bool_]
 ]
@@ -380,10 +392,7 @@ class Buffers:
         last = self._data
         same = last is not None and last.shape == data.shape and np.array_equal(last, data)
         if self._tables is None or not same or vertices != self._vertices:
-            size_y, size_x = data.shape
-            template = np.empty((size_y + 2) * (size_x + 2), dtype=np.uint8)
-            _template_kernel(data >= 253, template)
-            block_max, sparse = _obstacle_tables_kernel(data, BLOCK_SHIFT, SPARSE_LEVELS, vertices)
+            template, block_max, sparse = _tables_kernel(data, vertices)
             cache = np.empty((NEIGHBOURHOODS, *block_max.shape), dtype=np.uint8)
             self._tables = (template, block_max, sparse, cache, np.zeros(len(cache), np.bool_))
             self._data, self._vertices = data.copy(), vertices
