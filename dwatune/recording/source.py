@@ -304,17 +304,16 @@ def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
 @functools.cache
 def _reference_store(ros1: bool) -> Typestore:
     """The standard definitions a fast decoder was written for: humble's, or noetic's with
-    tf2_msgs/TFMessage (a store of its own, so rosbags' shared noetic store is never changed)."""
+    tf2_msgs/TFMessage (a store of its own, so the shared noetic store is never changed)."""
     if not ros1:
         return distro_store("humble")
-    store = get_typestore(Stores.EMPTY)
-    store.register(dict(distro_store("noetic").fielddefs))
+    store = get_typestore(Stores.ROS1_NOETIC)
     store.register(get_types_from_msg(ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage"))
     return store
 
 
-# Building a store generates a class per type (about 0.15 s for a distro's 440), so recordings
-# with the same definitions share one; stores are only read once built. Each entry holds its
+# Recordings with the same definitions share one store (registering generates a class per
+# type); stores are only read once built. Each entry holds its
 # fallback, so the id in its key cannot be reused by another object.
 _MERGED: dict[tuple[str, int], tuple[Typestore, Typestore]] = {}
 
@@ -329,8 +328,11 @@ def _merged_store(own: Typestore | None, fallback: Typestore) -> tuple[Typestore
         return _MERGED[key][0], origin
     store = get_typestore(Stores.EMPTY)
     store.register(own_defs)
-    missing = {k: v for k, v in fallback.fielddefs.items() if k not in store.fielddefs}
-    store.register(missing)
+    # The fallback's own classes, not new ones generated from its definitions: building ~440
+    # classes took most of a small recording's `info`.
+    for name in fallback.fielddefs.keys() - store.fielddefs.keys():
+        store.fielddefs[name] = fallback.fielddefs[name]
+        store.types[name] = fallback.types[name]
     if len(_MERGED) >= 16:
         del _MERGED[next(iter(_MERGED))]
     _MERGED[key] = (store, fallback)
