@@ -289,6 +289,7 @@ class DaskWorkers:
         self._warming: list[Any] = []  # the warm-up futures, kept so that they are not dropped
         self.cluster: Any = None
         self.client: Any = None
+        self._config: Any = None  # the dask.config.set of a LocalCluster, undone by close()
         self._error: BaseException | None = None
         self._thread = threading.Thread(target=self._connect, daemon=True)
         self._thread.start()
@@ -302,14 +303,16 @@ class DaskWorkers:
             # heartbeats): not the user's business unless it is an error.
             logging.getLogger("distributed").setLevel(logging.ERROR)
             if self.scheduler == "local":
-                with dask.config.set(LOCAL_CLUSTER_CONFIG):
-                    self.cluster = LocalCluster(  # type: ignore[no-untyped-call]
-                        n_workers=self.jobs,
-                        threads_per_worker=1,
-                        processes=True,
-                        dashboard_address=":0",
-                        silence_logs=logging.ERROR,
-                    )
+                # Set for as long as the cluster lives: a nanny restarts a killed worker with
+                # the configuration of that moment, not of the cluster's start.
+                self._config = dask.config.set(LOCAL_CLUSTER_CONFIG)
+                self.cluster = LocalCluster(  # type: ignore[no-untyped-call]
+                    n_workers=self.jobs,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",
+                    silence_logs=logging.ERROR,
+                )
                 self.client = Client(self.cluster)  # type: ignore[no-untyped-call]
             else:
                 self.client = Client(self.scheduler, timeout="10s")  # type: ignore[no-untyped-call]
@@ -380,6 +383,9 @@ class DaskWorkers:
             self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+        if self._config is not None:
+            self._config.__exit__(None, None, None)
+            self._config = None
 
 
 Workers = LocalWorkers | DaskWorkers
