@@ -10,7 +10,7 @@ from dwatune.planners.shared.footprint_cost import footprint_cells, footprint_co
 from dwatune.planners.shared.raster import _block_max_kernel
 from dwatune.planners.trajectory.footprint import (
     BLOCK_SHIFT,
-    _footprint_cost_above_kernel,
+    _footprint_cost_scratch_kernel,
     _reach_max_kernel,
 )
 from dwatune.types import Costmap
@@ -155,10 +155,10 @@ def test_bounded_cost_is_exact_where_it_matters(
     if cm.world_to_cell(x, y) is None:
         return  # the rollout checks the centre first
     block = _block_max_kernel(data, BLOCK_SHIFT)
-    got = _footprint_cost_above_kernel(
+    got = _footprint_cost_scratch_kernel(
         data, block, BLOCK_SHIFT, cm.resolution, cm.origin_x, cm.origin_y,
         np.ascontiguousarray(vertices[:, 0]), np.ascontiguousarray(vertices[:, 1]),
-        x, y, th, math.cos(th), math.sin(th), floor,
+        x, y, th, math.cos(th), math.sin(th), floor, np.empty((len(vertices), 2), np.int64),
     )  # fmt: skip
     exact = ref.footprint_cost(data, cm.resolution, cm.origin_x, cm.origin_y, vertices, x, y, th)
     if exact < 0 or exact > floor:

@@ -73,6 +73,22 @@ def _start_status_kernel(
 
 
 @kernel
+def _step_kernel(
+    x: float, y: float, vx: float, vy: float, vx_s: float, vy_s: float, acc_x: float,
+    acc_y: float, dt: float, c: float, s: float, lc: float, ls: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """One rollout step of ``_tp_poses_kernel``: the velocities ramped toward the sample's, then
+    the position moved along heading (``c``, ``s``) and its lateral (``lc``, ``ls``). Scalars
+    only, so a call in the pose loop counts no array references."""
+    vx = _ramp_kernel(vx_s, vx, acc_x, dt)
+    vy = _ramp_kernel(vy_s, vy, acc_y, dt)
+    if vy == 0.0:
+        # as _tp_poses_kernel: the lateral term is a zero
+        return x + (vx * c) * dt, y + (vx * s) * dt, vx, vy
+    return x + (vx * c + vy * lc) * dt, y + (vx * s + vy * ls) * dt, vx, vy
+
+
+@kernel
 def _revisited_search_kernel(
     m: RolloutMap,
     cfg: RolloutConfig,
@@ -161,17 +177,11 @@ def _revisited_search_kernel(
             vx_s, vy_s = samples[i, 0], samples[i, 1]
             x, y, vx, vy = x0, y0, vx0, vy0
             for k in range(upto):
-                vx = _ramp_kernel(vx_s, vx, acc_x, dt)
-                vy = _ramp_kernel(vy_s, vy, acc_y, dt)
                 r = row + k
-                if vy == 0.0:
-                    nx = x + (vx * trig[r, 0]) * dt
-                    ny = y + (vx * trig[r, 1]) * dt
-                else:
-                    nx = x + (vx * trig[r, 0] + vy * lateral[r, 0]) * dt
-                    ny = y + (vx * trig[r, 1] + vy * lateral[r, 1]) * dt
-                x = nx
-                y = ny
+                x, y, vx, vy = _step_kernel(
+                    x, y, vx, vy, vx_s, vy_s, acc_x, acc_y, dt, trig[r, 0], trig[r, 1],
+                    lateral[r, 0], lateral[r, 1],
+                )  # fmt: skip
             cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
             if cx < 0:
                 continue
@@ -223,18 +233,11 @@ def _revisited_search_kernel(
         stored = n
         for k in range(n):
             if k > 0:
-                vx = _ramp_kernel(vx_s, vx, acc_x, dt)
-                vy = _ramp_kernel(vy_s, vy, acc_y, dt)
                 r = row + k - 1
-                if vy == 0.0:
-                    # as _tp_poses_kernel: the lateral term is a zero
-                    nx = x + (vx * trig[r, 0]) * dt
-                    ny = y + (vx * trig[r, 1]) * dt
-                else:
-                    nx = x + (vx * trig[r, 0] + vy * lateral[r, 0]) * dt
-                    ny = y + (vx * trig[r, 1] + vy * lateral[r, 1]) * dt
-                x = nx
-                y = ny
+                x, y, vx, vy = _step_kernel(
+                    x, y, vx, vy, vx_s, vy_s, acc_x, acc_y, dt, trig[r, 0], trig[r, 1],
+                    lateral[r, 0], lateral[r, 1],
+                )  # fmt: skip
             th = th_t[row + k]
             buf[at + k, 0] = x
             buf[at + k, 1] = y

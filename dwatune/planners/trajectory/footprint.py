@@ -113,31 +113,6 @@ def _edge_bound_kernel(
 
 
 @kernel
-def _footprint_cost_above_kernel(
-    data: NDArray[np.uint8],
-    block_max: NDArray[np.uint8],
-    shift: int,
-    resolution: float,
-    origin_x: float,
-    origin_y: float,
-    fx: F64,
-    fy: F64,
-    x: float,
-    y: float,
-    th: float,
-    cos_th: float,
-    sin_th: float,
-    floor: float,
-) -> float:
-    """``_footprint_cost_scratch_kernel`` with its own scratch."""
-    cells = np.empty((fx.shape[0], 2), dtype=np.int64)
-    return _footprint_cost_scratch_kernel(
-        data, block_max, shift, resolution, origin_x, origin_y, fx, fy, x, y, th, cos_th,
-        sin_th, floor, cells,
-    )  # fmt: skip
-
-
-@kernel
 def _footprint_cost_scratch_kernel(
     data: NDArray[np.uint8],
     block_max: NDArray[np.uint8],
