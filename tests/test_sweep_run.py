@@ -364,6 +364,13 @@ def test_the_sweep_s_local_cluster_runs_its_workers_without_dask_s_diagnostics(d
         assert set(client.run(dask.config.get, key).values()) == {value}
 
 
+def test_the_local_cluster_forks_its_workers_from_a_preloaded_server(dask_workers):
+    client = dask_workers.client
+    # Spawned, a worker is a child of its nanny, which lives in this process; forked, a child
+    # of the fork server, which imported distributed and dwatune once for all of them.
+    assert os.getpid() not in set(client.run(os.getppid).values())
+
+
 # Allocates and frees a 1 MiB array 50 times (256 pages each, too few for a huge page) and
 # prints the page faults.
 _FAULTS = """

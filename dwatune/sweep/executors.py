@@ -235,7 +235,29 @@ LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
     "distributed.worker.memory.monitor-interval": "1s",
+    # Workers forked from a server that imported what they need once (_start_forkserver), not
+    # fresh interpreters that each import distributed and dwatune (~3.5 s of CPU a worker).
+    "distributed.worker.multiprocessing-method": (
+        "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+    ),
 }
+
+#: What the fork server of a LocalCluster imports before it forks any worker.
+_PRELOAD = ("distributed", "dwatune.sweep.executors")
+
+
+def _start_forkserver() -> None:
+    """Start multiprocessing's fork server with :data:`_PRELOAD` imported, so that every worker
+    a LocalCluster's nanny starts (a killed one's replacement too) begins with them. Started
+    here, before distributed asks for it, because distributed would preload its own list
+    (without dwatune); a server already running in this process is used as it is."""
+    if LOCAL_CLUSTER_CONFIG["distributed.worker.multiprocessing-method"] != "forkserver":
+        return
+    from multiprocessing import forkserver
+
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(_PRELOAD))
+    forkserver.ensure_running()
+
 
 # mallopt's parameters (glibc's malloc.h).
 _M_TRIM_THRESHOLD = -1
@@ -306,6 +328,7 @@ class DaskWorkers:
                 # Set for as long as the cluster lives: a nanny restarts a killed worker with
                 # the configuration of that moment, not of the cluster's start.
                 self._config = dask.config.set(LOCAL_CLUSTER_CONFIG)
+                _start_forkserver()
                 self.cluster = LocalCluster(  # type: ignore[no-untyped-call]
                     n_workers=self.jobs,
                     threads_per_worker=1,
