@@ -318,6 +318,8 @@ class DaskWorkers:
 
     def _connect(self) -> None:
         try:
+            if self.scheduler == "local":
+                _start_forkserver()  # its imports meanwhile this process imports distributed
             import dask
             from distributed import Client, LocalCluster
 
@@ -328,7 +330,6 @@ class DaskWorkers:
                 # Set for as long as the cluster lives: a nanny restarts a killed worker with
                 # the configuration of that moment, not of the cluster's start.
                 self._config = dask.config.set(LOCAL_CLUSTER_CONFIG)
-                _start_forkserver()
                 self.cluster = LocalCluster(  # type: ignore[no-untyped-call]
                     n_workers=self.jobs,
                     threads_per_worker=1,
