@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 from PIL import Image
 from typer.testing import CliRunner
@@ -19,6 +20,8 @@ from typer.testing import CliRunner
 from dwatune.cli.app import app
 from dwatune.plots.sweep import heatmap_table, plot_sweep
 from dwatune.sweep import PlannerChoice, SweepSpec, plan_sweep, read_log, read_results, run_sweep
+from dwatune.sweep.report import means_over
+from dwatune.sweep.store import TIMING, read_manifest
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILES = [ROOT / "profiles" / "ridgeback_dwa.yaml", ROOT / "profiles" / "sim" / "ridgeback.yaml"]
@@ -83,10 +86,13 @@ def test_a_grid_over_two_worlds_is_ranked_plotted_and_resumes(barn_dir, tmp_path
     assert "over 2 worlds" in result.stdout
     sensitivity = result.stdout.split("sensitivity (")[1].splitlines()
     assert sensitivity[1].split()[:3] == ["key", "barn_score", "succeeded"]
-    # The heatmap's cells are the results' mean scores.
-    fig = plot_sweep(results, VX, "barn_score", VT, best=int(fast["config"].iloc[0]))
+    # The heatmap's cells are the results' mean scores, means over the worlds.
+    over = means_over(read_manifest(out))
+    assert over == "worlds"
+    fig = plot_sweep(results, VX, "barn_score", VT, best=int(fast["config"].iloc[0]), over=over)
     drawn = np.asarray(fig.axes[0].images[0].get_array())
     np.testing.assert_array_equal(drawn, heatmap_table(results, VX, VT, "barn_score").to_numpy())
+    assert fig.axes[1].get_ylabel() == "barn_score (mean over worlds)"
     axes = ("--x", "max_vel_x", "--y", "max_vel_trans")
     plotted = cli("plot-sweep", out, *axes, "--metric", "barn_score", "--out", out / "score.png")
     assert plotted.exit_code == 0, plotted.output
@@ -104,6 +110,19 @@ def test_a_grid_over_two_worlds_is_ranked_plotted_and_resumes(barn_dir, tmp_path
     assert [line["run"] for line in log].count(lost.stem) == 2
     assert len(log) == 5
     assert len(read_results(out)) == 4
+
+
+def test_a_dask_local_cluster_gives_the_local_processes_results(barn_dir, tmp_path):
+    args = ["sweep", "--scenarios", f"barn:{barn_dir}:0:2", "--planner", "dwa", *PROFILE_ARGS]
+    args += ["--grid", f"{VX}=1.1"]
+    tables = []
+    for name, executor in (("local", ("--jobs", 2)), ("dask", ("--scheduler", "local"))):
+        result = cli(*args, *executor, "--out", tmp_path / name)
+        assert result.exit_code == 0, result.output
+        table = read_results(tmp_path / name)
+        tables.append(table.drop(columns=[c for c in TIMING if c in table]))
+    assert len(tables[0]) == 2
+    pd.testing.assert_frame_equal(*tables)
 
 
 def test_a_configuration_that_raises_is_an_error_row_and_the_sweep_goes_on(barn_dir, tmp_path):

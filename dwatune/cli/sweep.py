@@ -345,7 +345,7 @@ def plot_command(
         from dwatune.plots.sweep import plot_pareto, plot_sweep, save
         from dwatune.sweep.plan import DEFAULT_OBJECTIVE
         from dwatune.sweep.rank import SENSITIVITY_METRICS, parse_objective, rank
-        from dwatune.sweep.report import short_names
+        from dwatune.sweep.report import means_over, short_names
         from dwatune.sweep.store import read_manifest, read_results
 
         target = out or folder / "sweep.png"
@@ -362,8 +362,9 @@ def plot_command(
         metric = metric or manifest.get("sensitivity_metrics", SENSITIVITY_METRICS)[0]
         if x is None:
             raise UsageError("--x KEY: which swept key to draw along x (or a metric with --pareto)")
+        over = means_over(manifest)
         if pareto:
-            fig = plot_pareto(results, full.get(x, x), metric)
+            fig = plot_pareto(results, full.get(x, x), metric, over)
         else:
             metrics = [
                 c for c in results.columns if c not in ("planner", "recording", "status", "error")
@@ -371,7 +372,9 @@ def plot_command(
             objective = manifest.get("definition", {}).get("objective") or DEFAULT_OBJECTIVE
             terms = parse_objective(objective, metrics)
             best = int(rank(results, terms, keys).iloc[0]["config"])
-            fig = plot_sweep(results, full.get(x, x), metric, full.get(y, y) if y else None, best)
+            fig = plot_sweep(
+                results, full.get(x, x), metric, full.get(y, y) if y else None, best, over
+            )
         try:
             save(fig, target)
         except OSError as err:

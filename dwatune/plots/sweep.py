@@ -36,10 +36,16 @@ def heatmap_table(results: pd.DataFrame, x: str, y: str, metric: str) -> pd.Data
 
 
 def plot_sweep(
-    results: pd.DataFrame, x: str, metric: str, y: str | None = None, best: int | None = None
+    results: pd.DataFrame,
+    x: str,
+    metric: str,
+    y: str | None = None,
+    best: int | None = None,
+    over: str = "recordings",
 ) -> Figure:
     """The figure: a heatmap of ``metric`` over ``x`` and ``y``, or ``metric`` against ``x``
-    with each recording's curve and the mean. ``best`` (a configuration id) is marked.
+    with each recording's curve and the mean. ``best`` (a configuration id) is marked; ``over``
+    names what the means are over ("worlds" for a scenario sweep).
 
     Raises UsageError for a key or metric that is not a column of ``results``.
     """
@@ -67,7 +73,7 @@ def plot_sweep(
                 # Dark text on the bright end of viridis, light text elsewhere.
                 ink = "k" if float(np.asarray(image.norm(value))) > 0.6 else "w"
                 ax.text(j, i, f"{value:.3g}", ha="center", va="center", color=ink, fontsize=9)
-        fig.colorbar(image, ax=ax, label=f"{metric} (mean over recordings)")
+        fig.colorbar(image, ax=ax, label=f"{metric} (mean over {over})")
         if chosen is not None and chosen[x] in table.columns and chosen[y] in table.index:
             j = list(table.columns).index(chosen[x])
             i = list(table.index).index(chosen[y])
@@ -82,7 +88,7 @@ def plot_sweep(
             series = pd.to_numeric(part[metric], errors="coerce").groupby(part[x]).mean()
             ax.plot(series.index, series.to_numpy(), "o-", alpha=0.5, lw=1, label=str(name))
         mean = values.groupby(ok[x]).mean()
-        ax.plot(mean.index, mean.to_numpy(), "k-", lw=2.5, label="mean over recordings")
+        ax.plot(mean.index, mean.to_numpy(), "k-", lw=2.5, label=f"mean over {over}")
         if chosen is not None:
             ax.axvline(chosen[x], color="red", ls="--", label=f"best: configuration {best}")
         ax.legend(fontsize=8)
@@ -93,8 +99,9 @@ def plot_sweep(
     return fig
 
 
-def plot_pareto(results: pd.DataFrame, x: str, y: str) -> Figure:
-    """Every configuration's means of ``x`` against ``y``, the Pareto front drawn and labelled."""
+def plot_pareto(results: pd.DataFrame, x: str, y: str, over: str = "recordings") -> Figure:
+    """Every configuration's means (over ``over``) of ``x`` against ``y``, the Pareto front
+    drawn and labelled."""
     for name in (x, y):
         _column(results, name, "--pareto")
     means = config_means(results, (x, y))
@@ -107,8 +114,8 @@ def plot_pareto(results: pd.DataFrame, x: str, y: str) -> Figure:
         ax.annotate(
             f"{int(row['config'])}", (row[x], row[y]), textcoords="offset points", xytext=(4, 4)
         )
-    ax.set_xlabel(f"{x} (mean over recordings)")
-    ax.set_ylabel(f"{y} (mean over recordings)")
+    ax.set_xlabel(f"{x} (mean over {over})")
+    ax.set_ylabel(f"{y} (mean over {over})")
     ax.legend()
     return fig
 

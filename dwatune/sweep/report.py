@@ -64,6 +64,11 @@ def short_names(keys: Sequence[str]) -> dict[str, str]:
     return {k: t if tails.count(t) == 1 else k for k, t in zip(keys, tails, strict=True)}
 
 
+def means_over(manifest: dict[str, Any]) -> str:
+    """What a sweep's runs differ in besides the configuration: "worlds" or "recordings"."""
+    return "worlds" if manifest.get("definition", {}).get("scenarios") else "recordings"
+
+
 def _records(frame: pd.DataFrame, cols: Sequence[str]) -> list[list[Any]]:
     return [[row[c] for c in cols] for row in frame[list(cols)].to_dict("records")]
 
@@ -78,7 +83,7 @@ def report(results: pd.DataFrame, manifest: dict[str, Any], top: int = 10) -> st
     metrics = [c for c in results.columns if c not in ("planner", "recording", "status", "error")]
     terms = parse_objective(definition.get("objective") or DEFAULT_OBJECTIVE, metrics)
     ok = int((results["status"] == "ok").sum())
-    over = "worlds" if definition.get("scenarios") else "recordings"
+    over = means_over(manifest)
     out = [
         f"{len(results)} runs ({ok} ok, {len(results) - ok} failed) of "
         f"{manifest.get('runs', len(results))}, {results['config'].nunique()} configurations "
