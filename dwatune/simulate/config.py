@@ -27,7 +27,19 @@ parameters decide: ``holonomic_robot`` where the planner has it (TrajectoryPlann
 else ``differential_drive`` (EBandPlannerROS), else holonomic when ``max_vel_y`` is positive.
 move_base's root keys (``oscillation_timeout``, ``oscillation_distance``,
 ``planner_frequency``, ``controller_patience``, ``recovery_behavior_enabled``,
-``clearing_rotation_allowed``) take move_base's defaults when absent.
+``clearing_rotation_allowed``, ``conservative_reset_dist``) take move_base's defaults when absent.
+
+The global costmap (:class:`GlobalCostmapSpec`) is the map's own (static) unless its layers have
+no static layer: a ``plugins`` list (``global_costmap``'s, else the root's, which move_base
+launch files load into both costmaps) without a ``costmap_2d::StaticLayer``, or no list and
+``global_costmap/static_map: false``. Then it is marked from the laser alone, as BARN's is
+(costmap_2d ignores ``static_map`` once ``plugins`` is set). The recoveries' costmap resets
+clear a costmap's obstacle layer only when its name is among clear_costmap_recovery's
+``layer_names`` (default ``[obstacles]``; ``conservative_reset:``/``aggressive_reset:`` blocks
+may set them); without a ``plugins`` list the layer is costmap_2d's ``obstacle_layer``. The
+clearing rotation reads ``acc_lim_theta``, ``max_vel_theta``, ``min_in_place_vel_theta`` and
+``yaw_goal_tolerance`` from ``TrajectoryPlannerROS`` whatever the local planner, as
+rotate_recovery does (defaults 3.2, 1.0, 0.4, 0.1).
 """
 
 from __future__ import annotations
@@ -79,6 +91,37 @@ class Supervisor:
     controller_patience: float = 15.0
     recovery_behavior_enabled: bool = True
     clearing_rotation_allowed: bool = True
+    conservative_reset_dist: float = 3.0
+
+
+@dataclass(frozen=True, slots=True)
+class Rotation:
+    """rotate_recovery's parameters (its defaults; the rates from ``TrajectoryPlannerROS``)."""
+
+    acc_lim_theta: float = 3.2
+    max_vel_theta: float = 1.0
+    min_in_place_vel_theta: float = 0.4
+    yaw_goal_tolerance: float = 0.1
+    sim_granularity: float = 0.017
+
+
+@dataclass(frozen=True, slots=True)
+class GlobalCostmapSpec:
+    """move_base's global costmap as the simulation builds it (module docstring): ``sensed``
+    when it has no static layer, with its window in odom (costmap_2d's defaults) and rate;
+    ``clearable_local`` and ``clearable_global`` say whether the recoveries' resets clear the
+    local or the global costmap's obstacle layer (``reset_layers``, rotate_recovery's
+    ``layer_names`` for the conservative and the aggressive reset)."""
+
+    sensed: bool = False
+    width: float = 10.0
+    height: float = 10.0
+    resolution: float = 0.05
+    origin_x: float = 0.0
+    origin_y: float = 0.0
+    update_frequency: float = 5.0
+    clearable_local: tuple[bool, bool] = (False, False)
+    clearable_global: tuple[bool, bool] = (False, False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,6 +134,8 @@ class SimConfig:
     supervisor: Supervisor = field(default_factory=Supervisor)
     seed: int = 0
     laser_set: bool = False
+    global_costmap: GlobalCostmapSpec = field(default_factory=GlobalCostmapSpec)
+    rotation: Rotation = field(default_factory=Rotation)
 
 
 _TOP = ("kinematics", "acceleration", "integration_step", "laser", "realism")
@@ -167,6 +212,98 @@ def _acceleration(params: Any) -> tuple[float, float, float]:
     return ax, ay, aw
 
 
+def _merged(docs: Sequence[tuple[str, Mapping[str, Any]]], key: str) -> dict[str, Any]:
+    """The ``key`` blocks of the files merged in order (a later file's key winning)."""
+    out: dict[str, Any] = {}
+    for name, doc in docs:
+        if key in doc:
+            out.update(_mapping(doc[key], f"{name}: {key}"))
+    return out
+
+
+def _plugins(value: Any, where: str) -> list[tuple[str, str]]:
+    """A costmap's ``plugins`` list as ``(name, type)`` pairs."""
+    if not isinstance(value, list) or not all(
+        isinstance(p, Mapping) and isinstance(p.get("name"), str) and isinstance(p.get("type"), str)
+        for p in value
+    ):
+        msg = f"{where}: expected a list of {{name, type}} entries, found {value!r}"
+        raise ProfileError(msg)
+    return [(str(p["name"]), str(p["type"])) for p in value]
+
+
+def _obstacle_layers(plugins: list[tuple[str, str]] | None) -> set[str]:
+    """The names of a costmap's obstacle layers (costmap_2d's own without a ``plugins`` list)."""
+    if plugins is None:
+        return {"obstacle_layer"}
+    return {n for n, t in plugins if t.endswith(("::ObstacleLayer", "::VoxelLayer"))}
+
+
+def _reset_layers(docs: Sequence[tuple[str, Mapping[str, Any]]], reset: str) -> set[str]:
+    names = _merged(docs, reset).get("layer_names", ["obstacles"])
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        msg = f"{reset}/layer_names: expected a list of layer names, found {names!r}"
+        raise ProfileError(msg)
+    return set(names)
+
+
+def global_costmap_spec(docs: Sequence[tuple[str, Mapping[str, Any]]]) -> GlobalCostmapSpec:
+    """The global costmap of profile documents ``docs`` (module docstring)."""
+    g = _merged(docs, "global_costmap")
+    root: list[tuple[str, str]] | None = None
+    for name, doc in docs:
+        if "plugins" in doc:
+            root = _plugins(doc["plugins"], f"{name}: plugins")
+    gp = _plugins(g["plugins"], "global_costmap/plugins") if "plugins" in g else root
+    if gp is not None:
+        sensed = not any(t.endswith("::StaticLayer") for _, t in gp)
+    else:
+        static = g.get("static_map", True)
+        if not isinstance(static, bool):
+            msg = f"global_costmap/static_map: expected true or false, found {static!r}"
+            raise ProfileError(msg)
+        sensed = not static
+    lb = _merged(docs, "local_costmap")
+    lp = _plugins(lb["plugins"], "local_costmap/plugins") if "plugins" in lb else root
+    resets = (_reset_layers(docs, "conservative_reset"), _reset_layers(docs, "aggressive_reset"))
+    local, glob = _obstacle_layers(lp), _obstacle_layers(gp)
+    spec = GlobalCostmapSpec(
+        sensed=sensed,
+        clearable_local=(bool(local & resets[0]), bool(local & resets[1])),
+        clearable_global=(bool(glob & resets[0]), bool(glob & resets[1])),
+    )
+    for key in ("width", "height", "resolution", "origin_x", "origin_y", "update_frequency"):
+        if key in g:
+            low = -math.inf if key.startswith("origin") else 1e-9
+            spec = replace(spec, **_kw(key, _number(g[key], f"global_costmap/{key}", low)))
+    return spec
+
+
+_ROTATION_KEYS = {
+    "acc_lim_theta": ("acc_lim_theta", "acc_lim_th"),
+    "max_vel_theta": ("max_vel_theta", "max_rotational_vel"),
+    "min_in_place_vel_theta": ("min_in_place_vel_theta", "min_in_place_rotational_vel"),
+    "yaw_goal_tolerance": ("yaw_goal_tolerance",),
+}
+
+
+def rotation_spec(docs: Sequence[tuple[str, Mapping[str, Any]]]) -> Rotation:
+    """rotate_recovery's parameters: its own ``sim_granularity`` (``rotate_recovery:``), the
+    rates and tolerance from ``TrajectoryPlannerROS`` (its deprecated names too)."""
+    blp = _merged(docs, "TrajectoryPlannerROS")
+    rot = Rotation()
+    for key, names in _ROTATION_KEYS.items():
+        for n in names:
+            if n in blp:
+                rot = replace(rot, **_kw(key, _number(blp[n], f"TrajectoryPlannerROS/{n}")))
+                break
+    own = _merged(docs, "rotate_recovery")
+    if "sim_granularity" in own:
+        g = _number(own["sim_granularity"], "rotate_recovery/sim_granularity", 1e-6)
+        rot = replace(rot, sim_granularity=g)
+    return rot
+
+
 def sim_config(files: Sequence[Path | str], params: Any) -> SimConfig:
     """The simulation settings of profile ``files`` for a planner with ``params``.
 
@@ -178,7 +315,8 @@ def sim_config(files: Sequence[Path | str], params: Any) -> SimConfig:
     seed = 0
     laser_set = False
     sup_fields = {f.name for f in fields(Supervisor)}
-    for name, doc in _documents(files):
+    docs = _documents(files)
+    for name, doc in docs:
         for key in sup_fields & set(doc):
             where = f"{name}: {key}"
             value = doc[key]
@@ -246,4 +384,6 @@ def sim_config(files: Sequence[Path | str], params: Any) -> SimConfig:
         msg = f"dwatune.laser: range_max ({laser.range_max}) must exceed range_min"
         msg += f" ({laser.range_min})"
         raise ProfileError(msg)
-    return SimConfig(base, laser, sup, seed, laser_set)
+    return SimConfig(
+        base, laser, sup, seed, laser_set, global_costmap_spec(docs), rotation_spec(docs)
+    )

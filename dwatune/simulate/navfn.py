@@ -44,17 +44,26 @@ class NoPathError(DwatuneError):
     """The global planner finds no path from the start to the goal."""
 
 
+def _cost_table(allow_unknown: bool) -> U8:
+    """navfn's cost of each costmap value 0..255 (``setCostmap``)."""
+    v = np.arange(256, dtype=np.int64)
+    table = np.where(
+        v < COST_OBS_ROS, np.minimum(COST_NEUTRAL + COST_FACTOR * v, COST_OBS - 1), COST_OBS
+    )
+    if allow_unknown:
+        table[COST_UNKNOWN_ROS] = COST_OBS - 1
+    return table.astype(np.uint8)
+
+
+_TABLES = {flag: _cost_table(flag) for flag in (False, True)}
+
+
 def navfn_costs(costs: U8, allow_unknown: bool = True) -> U8:
     """navfn's cost array from a costmap's costs (``setCostmap`` and the outer ring of
     ``setupNavFn``), same shape."""
-    v = costs.astype(np.int64)
-    out = np.full(costs.shape, COST_OBS, dtype=np.int64)
-    free = v < COST_OBS_ROS
-    out[free] = np.minimum(COST_NEUTRAL + COST_FACTOR * v[free], COST_OBS - 1)
-    if allow_unknown:
-        out[v == COST_UNKNOWN_ROS] = COST_OBS - 1
+    out = _TABLES[allow_unknown][costs]
     out[0, :] = out[-1, :] = out[:, 0] = out[:, -1] = COST_OBS
-    return out.astype(np.uint8)
+    return out
 
 
 @kernel

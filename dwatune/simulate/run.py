@@ -16,10 +16,19 @@ move_base's ``executeCycle`` does:
 - no progress of ``oscillation_distance`` for ``oscillation_timeout`` seconds (when positive)
   also runs the next recovery.
 
-A costmap reset here starts the local costmap afresh (the original clears only the cells
-beyond a distance; in a static world the next scan marks the same obstacles again). The
-rotation turns one full circle at rotate_recovery's defaults (0.4 to 1.0 rad/s, 3.2 rad/s^2)
-without checking the costmap. The plan is made at ``planner_frequency`` (0: at the start and
+A costmap reset is clear_costmap_recovery's: a costmap's obstacle layer, when its name is among
+the reset's ``layer_names`` (default ``obstacles``: BARN's ``obstacles_layer`` and costmap_2d's
+own ``obstacle_layer`` are not, so there a reset clears nothing), is cleared outside a square of
+``conservative_reset_dist`` (3 m) or, for the aggressive reset, 4 circumscribed radii of the
+padded footprint around the robot. The rotation is rotate_recovery's: one turn to the left at
+``sqrt(2 acc_lim_theta dist_left)`` clamped to ``[min_in_place_vel_theta, max_vel_theta]``
+(``dist_left`` is pi minus the angle turned, so it ends at full speed), done within
+``yaw_goal_tolerance`` of the start after passing half a turn, and abandoned at once when the
+padded footprint would meet a lethal cell of the local costmap (updated meanwhile) anywhere on
+what is left of the turn. The global plan is made on the global costmap
+(:class:`~dwatune.simulate.config.GlobalCostmapSpec`): the map's static one, or, without a static
+layer (BARN's), one marked from the scans in odom (:mod:`dwatune.simulate.global_costmap`),
+first after the first scan. The plan is made at ``planner_frequency`` (0: at the start and
 whenever move_base would replan); a failed replan keeps the previous plan. A replan asked for by
 a tick's decision is made at the next scan or tick, from the pose then (move_base's planner
 thread runs between control cycles), so that a tick's frame never sees a plan made after it.
@@ -45,11 +54,12 @@ from dwatune.costmap.clearance import ObstacleDistance
 from dwatune.engine import BuiltCostmaps, Engine
 from dwatune.errors import DwatuneError
 from dwatune.footprint import Footprint
-from dwatune.geometry import compose, wrap_angle
+from dwatune.geometry import compose, inverse, wrap_angle
 from dwatune.planners.base import load_planner
 from dwatune.profiles import Profile, resolve_profile
 from dwatune.recording.writer import RecordingWriter
 from dwatune.simulate.config import LaserSpec, SimConfig, sim_config
+from dwatune.simulate.global_costmap import SensedCostmap, clear_outside
 from dwatune.simulate.metrics import Outcome, barn_score, smoothness
 from dwatune.simulate.navfn import Navfn, plan_length
 from dwatune.simulate.raycast import GridCaster
@@ -57,8 +67,6 @@ from dwatune.simulate.record import ODOM, SIM_START_NS, Published, open_writer
 from dwatune.simulate.robot import Base
 from dwatune.simulate.world import OccupancyMap
 from dwatune.types import F64, Costmap, Decision, DecisionStatus
-
-ROTATE_MAX, ROTATE_MIN, ROTATE_ACC, ROTATE_TOLERANCE = 1.0, 0.4, 3.2, 0.1
 
 
 class PlacementError(DwatuneError):
@@ -105,6 +113,8 @@ class Loop:
     navfn: Navfn  # navfn on the global costmap, its costs computed once
     goal: F64
     replan_due: bool = False
+    sensed: SensedCostmap | None = None  # the global costmap marked from the scans, if so
+    sensed_navfn: Navfn | None = None  # navfn on its latest costs
     rows: list[dict[str, Any]] = field(default_factory=list)
     timings: dict[str, float] = field(
         default_factory=lambda: dict.fromkeys(
@@ -216,7 +226,8 @@ def run_simulation(
     already resolved from ``profile`` and ``sets`` (a sweep's configuration). Raises
     PlacementError for a start or goal off the map or in an obstacle, NoPathError when the
     global planner finds no path, RecordingError when ``record`` cannot be written, all before
-    any step.
+    any step. The first plan (the result's ``plan`` and the reference length) is made on the
+    map's static costmap even when the robot's plans come from a sensed global costmap.
     """
     cls = load_planner(planner_name)
     prof = resolved or resolve_profile(cls.Params, list(profile), list(sets))
@@ -246,11 +257,25 @@ def run_simulation(
             Engine.build(cls, prof, scan_costmaps(prof), SIM_START_NS),
             Base(spec, start_pose, np.random.default_rng(config.seed + run)),
             Published(config.laser, writer if isinstance(writer, RecordingWriter) else None),
-            gcm, navfn, goal_pose,
+            gcm, navfn, goal_pose, sensed=sensed_costmap(config, prof),
         )  # fmt: skip
         loop.published.start(SIM_START_NS, world, goal_pose)
-        loop.published.global_plan(SIM_START_NS, plan)
+        if loop.sensed is None:
+            loop.published.global_plan(SIM_START_NS, plan)
         return _drive(loop, body, timeout_s, recovery, reference, plan, goal_radius_m, per_tick)
+
+
+def sensed_costmap(config: SimConfig, profile: Profile[Any]) -> SensedCostmap | None:
+    """The global costmap marked from the scans (in odom) when the profile's has no static
+    layer, else None."""
+    spec = config.global_costmap
+    if not spec.sensed:
+        return None
+    params = replace(
+        profile.costmap, width=int(spec.width), height=int(spec.height),
+        resolution=spec.resolution, update_frequency=spec.update_frequency,
+    )  # fmt: skip
+    return SensedCostmap(params, profile.footprint, (spec.origin_x, spec.origin_y), frame_id=ODOM)
 
 
 def _drive(
@@ -275,8 +300,7 @@ def _drive(
     last_valid = last_reset = 0.0
     osc_pose = base.pose.copy()
     recovery_index, recoveries, trigger = 0, 0, ""
-    rotate_left = 0.0
-    last_yaw = base.pose[2]
+    rotation: _Rotation | None = None
     min_clear, path_len = math.inf, 0.0
     poses: list[F64] = []  # the true poses (n, 3) stepped since the last control tick
     k = 0
@@ -290,6 +314,12 @@ def _drive(
             t0 = time.perf_counter()
             pub.scan_ranges(t_ns, cast_scan(loop.world, cfg.laser, base))
             loop.timings["scan"] += time.perf_counter() - t0
+            if loop.sensed is not None and pub.scan is not None:
+                t0 = time.perf_counter()
+                loop.sensed.update(base.odom, (pub.scan,), t_ns)
+                loop.timings["global_planner"] += time.perf_counter() - t0
+                if k == 0:
+                    _replan(loop, t_ns)
         if k % per_tick == 0:
             pub.map_to_odom(t_ns, base.map_to_odom)
             if poses:
@@ -319,14 +349,11 @@ def _drive(
             cmd = np.zeros(3)
             label = "recovery"
             clearing = False
-            if rotate_left > 0.0:
-                turned = abs(float(wrap_angle(base.pose[2] - last_yaw)))
-                rotate_left -= turned
-                if rotate_left > ROTATE_TOLERANCE:
-                    w = min(ROTATE_MAX, max(ROTATE_MIN, math.sqrt(2.0 * ROTATE_ACC * rotate_left)))
-                    cmd = np.array([0.0, 0.0, w])
-                else:
-                    rotate_left = 0.0
+            if rotation is not None:
+                w, done = rotation.step(loop, rel_ns // period_ns, t_ns)
+                cmd = np.array([0.0, 0.0, w])
+                if done:
+                    rotation = None
                     loop.replan_due = True
             elif sup.oscillation_timeout > 0.0 and t - last_reset > sup.oscillation_timeout:
                 clearing, trigger = True, "oscillation"
@@ -364,11 +391,10 @@ def _drive(
                 recoveries += 1
                 last_reset = t
                 if action == "reset":
-                    loop.engine.costmaps = scan_costmaps(loop.profile)
+                    _reset_costmaps(loop, aggressive=recovery_index > 1)
                     loop.replan_due = True
                 else:
-                    rotate_left = 2.0 * math.pi
-            last_yaw = base.pose[2]
+                    rotation = _Rotation(loop)
             base.command(cmd)
             pub.command(t_ns, cmd)
             _record(trace, t, base, cmd, label)
@@ -390,19 +416,95 @@ def _drive(
     return SimulationResult(outcome, trace, first_plan, timings, loop.rows)
 
 
+def _reset_costmaps(loop: Loop, aggressive: bool) -> None:
+    """clear_costmap_recovery's conservative or aggressive reset (module docstring) of the
+    local costmap and the sensed global one, each where its obstacle layer is named among
+    the reset's layers."""
+    spec = loop.config.global_costmap
+    which = 1 if aggressive else 0
+    distance = (
+        4.0 * loop.profile.footprint.circumscribed_radius
+        if aggressive
+        else loop.config.supervisor.conservative_reset_dist
+    )
+    x, y = float(loop.base.odom[0]), float(loop.base.odom[1])
+    local = loop.engine.costmaps
+    if spec.clearable_local[which] and isinstance(local, BuiltCostmaps):
+        maker = local.maker
+        if isinstance(maker, LocalCostmap):
+            clear_outside(maker, x, y, distance)
+    if loop.sensed is not None and spec.clearable_global[which]:
+        clear_outside(loop.sensed, x, y, distance)
+
+
+class _Rotation:
+    """rotate_recovery's ``runBehavior`` (module docstring), one control period a step."""
+
+    def __init__(self, loop: Loop) -> None:
+        self.start_offset = -float(wrap_angle(loop.base.odom[2]))
+        self.got_180 = False
+        self._distance: ObstacleDistance | None = None
+
+    def step(self, loop: Loop, index: int, t_ns: int) -> tuple[float, bool]:
+        """The turn rate to send at ``t_ns`` and whether the rotation ends with it (done, or
+        abandoned with rate 0 for a potential collision)."""
+        rot = loop.config.rotation
+        # The local costmap keeps updating while the recovery runs (the map update thread).
+        costmap, _ = loop.engine.costmaps.at(loop.published.frame(index, t_ns))
+        x, y, yaw = (float(v) for v in loop.base.odom)
+        current = float(wrap_angle(wrap_angle(yaw) + self.start_offset))
+        dist_left = math.pi - current
+        angles = yaw + np.arange(0.0, dist_left, rot.sim_granularity)
+        if self._distance is None or self._distance.costmap is not costmap:
+            self._distance = ObstacleDistance(costmap)
+        poses = np.column_stack([np.full_like(angles, x), np.full_like(angles, y), angles])
+        if angles.size and self._distance.along(loop.profile.footprint, poses) == 0.0:
+            return 0.0, True
+        vel = math.sqrt(2.0 * rot.acc_lim_theta * dist_left)
+        vel = min(max(vel, rot.min_in_place_vel_theta), rot.max_vel_theta)
+        if current < 0.0:
+            self.got_180 = True
+        return vel, self.got_180 and current >= -rot.yaw_goal_tolerance
+
+
 def _replan(loop: Loop, t_ns: int) -> None:
-    """A new global plan from the true pose (move_base's planner sees the localised pose),
-    published at ``t_ns``; a failure keeps the previous plan."""
+    """A new global plan published at ``t_ns``; a failure keeps the previous plan. On the
+    static costmap from the true pose (move_base's planner sees the localised pose); on the
+    sensed one, in odom from the odometry pose, moved into the map."""
     loop.replan_due = False
     t0 = time.perf_counter()
     try:
-        plan = _plan(loop.world, loop.navfn, loop.base.pose, loop.goal)
+        if loop.sensed is None:
+            plan = _plan(loop.world, loop.navfn, loop.base.pose, loop.goal)
+        else:
+            plan = _sensed_plan(loop)
     except DwatuneError:
+        if loop.published.plan is None:  # no plan at all yet: the static one to start with
+            loop.published.global_plan(
+                t_ns, _plan(loop.world, loop.navfn, loop.base.pose, loop.goal)
+            )
         return
     finally:
         loop.timings["global_planner"] += time.perf_counter() - t0
     plan[-1] = loop.goal
     loop.published.global_plan(t_ns, plan)
+
+
+def _sensed_plan(loop: Loop) -> F64:
+    """navfn on the sensed global costmap's latest costs (its costs made again only when they
+    changed), from the odometry pose to the goal in odom; the plan in the map."""
+    assert loop.sensed is not None
+    costmap = loop.sensed.costmap
+    if costmap is None:
+        msg = "the sensed global costmap has had no update yet"
+        raise DwatuneError(msg)
+    last = loop.sensed_navfn
+    if last is None or not np.array_equal(last.costmap.data, costmap.data):
+        last = loop.sensed_navfn = Navfn(costmap)
+    map_to_odom = loop.base.map_to_odom
+    goal = compose(inverse(map_to_odom), loop.goal)
+    odom_plan = last.plan(loop.base.odom, goal, shown=(loop.base.pose, loop.goal))
+    return np.asarray(compose(map_to_odom, odom_plan))
 
 
 def _record(trace: Trace, t: float, base: Base, cmd: F64, status: str) -> None:
