@@ -11,7 +11,9 @@ from PIL import Image
 from typer.testing import CliRunner
 
 from dwatune.cli.app import app
+from dwatune.planners.trajectory.params import TrajectoryParams
 from dwatune.simulate import barn
+from dwatune.simulate.config import _documents, global_costmap_spec, sim_config
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILES = [ROOT / "profiles" / "ridgeback_dwa.yaml", ROOT / "profiles" / "sim" / "ridgeback.yaml"]
@@ -85,3 +87,40 @@ def test_bad_worlds_spec_is_one_line(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 2
     assert result.output.strip() == "error: --worlds 5:9 picks none of the 2 worlds"
+
+
+BARN_PARAMS = sorted((ROOT / "tests" / "data" / "barn_params").glob("*.yaml"))
+
+
+def test_barns_costmaps_as_move_base_builds_them() -> None:
+    cfg = sim_config(BARN_PARAMS, TrajectoryParams())
+    g = cfg.global_costmap
+    # costmap_common's plugins (obstacles_layer, inflater_layer) are loaded into both costmaps
+    # and costmap_2d then ignores static_map: true, so the global costmap is the laser's.
+    assert g.sensed
+    assert (g.width, g.height, g.resolution, g.origin_x, g.origin_y) == (40, 40, 0.05, -20, -20)
+    assert g.update_frequency == 10.0
+    # clear_costmap_recovery clears layers named "obstacles": BARN's resets clear nothing.
+    assert (g.clearable_local, g.clearable_global) == ((False, False), (False, False))
+    rot = cfg.rotation
+    assert (rot.acc_lim_theta, rot.max_vel_theta, rot.min_in_place_vel_theta) == (20, 1.57, 0.314)
+    assert rot.yaw_goal_tolerance == 0.157
+
+
+def test_which_layers_a_reset_clears_and_a_static_layer(tmp_path: Path) -> None:
+    f = tmp_path / "costmaps.yaml"
+    f.write_text(
+        "plugins: [{name: obstacles, type: 'costmap_2d::ObstacleLayer'}]\n"
+        "aggressive_reset: {layer_names: [other]}\n"
+        "global_costmap:\n  plugins:\n    - {name: static_layer, type: 'costmap_2d::StaticLayer'}\n"
+        "    - {name: obstacles, type: 'costmap_2d::VoxelLayer'}\n"
+    )
+    g = global_costmap_spec(_documents([f]))
+    assert not g.sensed
+    assert (g.clearable_local, g.clearable_global) == ((True, False), (True, False))
+    # Without plugins, static_map decides (and the layer is costmap_2d's obstacle_layer).
+    f.write_text("global_costmap: {static_map: false}\n")
+    g = global_costmap_spec(_documents([f]))
+    assert g.sensed
+    assert (g.clearable_local, g.clearable_global) == ((False, False), (False, False))
+    assert not global_costmap_spec(_documents(PROFILES)).sensed

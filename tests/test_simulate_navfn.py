@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dwatune.simulate.navfn import Navfn, NoPathError, make_plan
+from dwatune.simulate.navfn import Navfn, NoPathError, make_plan, navfn_costs
 from dwatune.types import Costmap
 
 
@@ -55,3 +55,28 @@ def test_navfn_off_the_costmap_names_the_pose_shown() -> None:
     shown = (np.array([5.0, 6.0, 0.0]), np.array([7.0, 8.0, 0.0]))
     with pytest.raises(NoPathError, match=r"the start \(5, 6\) is off the global costmap"):
         navfn.plan(np.array([-3.0, 0.0, 0.0]), np.array([1.0, 1.0, 0.0]), shown)
+
+
+def _reference_costs(costs: np.ndarray, allow_unknown: bool) -> np.ndarray:
+    """navfn's setCostmap cell by cell, then the outer ring of setupNavFn."""
+    out = np.empty_like(costs)
+    for idx, v in np.ndenumerate(costs):
+        if v < 253:
+            out[idx] = min(50 + 3 * int(v), 253)
+        elif v == 255 and allow_unknown:
+            out[idx] = 253
+        else:
+            out[idx] = 254
+    out[0, :] = out[-1, :] = out[:, 0] = out[:, -1] = 254
+    return out
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.booleans())
+def test_navfn_costs_match_the_cell_by_cell_reference(seed: int, allow_unknown: bool) -> None:
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(3, 20)), int(rng.integers(3, 20)))
+    costs = rng.integers(0, 256, size=shape).astype(np.uint8)
+    np.testing.assert_array_equal(
+        navfn_costs(costs, allow_unknown), _reference_costs(costs, allow_unknown)
+    )
