@@ -20,6 +20,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from dwatune.recording.fastdecode import (
     FAST_DECODERS,
+    STANDARD_DIGESTS,
     decode_laser_scan,
     decode_odometry,
     decode_path,
@@ -436,3 +437,12 @@ def test_random_bytes_never_raise(typename: str, ros1: bool, raw: bytes) -> None
         raw = b"\x00\x01\x00\x00" + raw  # get past the encapsulation check
     result = FAST_DECODERS[typename](raw, ros1)
     assert result is None or isinstance(result, tuple)
+
+
+@ENCODINGS
+def test_standard_digests_are_the_distro_definitions(ros1):
+    # the constants a recording's definitions are checked against, without a distro typestore
+    version = 1 if ros1 else 2
+    for msgtype in FAST_DECODERS:
+        _, digest = _store(ros1).generate_msgdef(msgtype, ros_version=version)
+        assert STANDARD_DIGESTS[version][msgtype] == digest, msgtype

@@ -258,3 +258,22 @@ FAST_DECODERS: dict[str, Callable[..., object]] = {
     "tf2_msgs/msg/TFMessage": decode_tf,
 }
 """Fast decoder per rosbags message type name; each takes ``(data, ros1)``."""
+
+STANDARD_DIGESTS: dict[int, dict[str, str]] = {
+    1: {
+        "nav_msgs/msg/Odometry": "cd5e73d190d741a2f92e81eda573aca7",
+        "sensor_msgs/msg/LaserScan": "90c7ef2dc6895d81024acba2ac42f369",
+        "nav_msgs/msg/Path": "6227e2b7e9cce15051f669a5e197bbf7",
+        "tf2_msgs/msg/TFMessage": "94810edda583a504dfda3829e70d7eec",
+    },
+    2: {
+        "nav_msgs/msg/Odometry": "7d13133659beedef5fbafd61a6288fbe",
+        "sensor_msgs/msg/LaserScan": "74d1ff8cca260280d68caf223b174a40",
+        "nav_msgs/msg/Path": "8ca90f27f5084414e7f87268323b896e",
+        "tf2_msgs/msg/TFMessage": "70ffc0bc3c839d1cfd586f7c7916d88b",
+    },
+}
+"""Per ROS version, the md5 digest (rosbags' ``Typestore.generate_msgdef``) of the standard
+definition each fast decoder reads: noetic's for ROS 1 (with the standard tf2_msgs/TFMessage),
+humble's for ROS 2. Kept as constants so that checking a recording's definitions does not build
+a distro typestore (a third of a small recording's ``info``); the tests derive them anew."""

@@ -15,14 +15,14 @@ import logging
 import re
 import sqlite3
 import struct
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 from rosbags.highlevel import AnyReader, AnyReaderError
-from rosbags.interfaces import Connection
+from rosbags.interfaces import Connection, Nodetype
 from rosbags.rosbag1 import Reader as Reader1
 from rosbags.rosbag1 import ReaderError as Reader1Error
 from rosbags.rosbag2 import ReaderError as Reader2Error
@@ -31,7 +31,7 @@ from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typest
 from rosbags.typesys.store import Typestore
 
 from dwatune.errors import RecordingError
-from dwatune.recording.fastdecode import FAST_DECODERS
+from dwatune.recording.fastdecode import FAST_DECODERS, STANDARD_DIGESTS
 
 log = logging.getLogger(__name__)
 
@@ -180,10 +180,9 @@ class Source:
         if decoder is None or not meta.decodes:
             return None
         ros1 = not self._cdr
-        reference = _reference_store(ros1)
         version = 1 if ros1 else 2
-        mine = self.typestore.generate_msgdef(meta.msgtype, ros_version=version)
-        if mine != reference.generate_msgdef(meta.msgtype, ros_version=version):
+        _, digest = self.typestore.generate_msgdef(meta.msgtype, ros_version=version)
+        if digest != STANDARD_DIGESTS[version][meta.msgtype]:
             return None
         return functools.partial(decoder, ros1=ros1)
 
@@ -206,10 +205,8 @@ class Source:
             raise RecordingError(msg) from err
 
 
-@functools.cache
-def distro_store(distro: str) -> Typestore:
-    """Return the rosbags typestore of a ROS distribution (``humble``, ``noetic``, ...), one
-    object per distribution and never changed.
+def _distro(distro: str) -> Stores:
+    """The rosbags store of a ROS distribution's name.
 
     Raises:
         RecordingError: The distribution is unknown.
@@ -219,7 +216,18 @@ def distro_store(distro: str) -> Typestore:
         names = ", ".join(sorted(k for k, v in DISTROS.items() if v is not Stores.EMPTY))
         msg = f"unknown ROS distribution {distro!r}; expected one of {names}"
         raise RecordingError(msg)
-    return get_typestore(store)
+    return store
+
+
+@functools.cache
+def distro_store(distro: str) -> Typestore:
+    """Return the rosbags typestore of a ROS distribution (``humble``, ``noetic``, ...), one
+    object per distribution and never changed.
+
+    Raises:
+        RecordingError: The distribution is unknown.
+    """
+    return get_typestore(_distro(distro))
 
 
 def detect_format(paths: Sequence[Path]) -> Format:
@@ -279,7 +287,8 @@ def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
     paths = tuple(Path(p) for p in paths)
     fmt = detect_format(paths)
     ros1 = fmt in ("ros1-bag", "mcap-ros1")
-    fallback = distro_store(distro or ("noetic" if ros1 else "humble"))
+    fallback = distro or ("noetic" if ros1 else "humble")
+    _distro(fallback)  # an unknown name fails before any reading
     stack = ExitStack()
     try:
         if fmt == "mcap-ros1":
@@ -301,42 +310,65 @@ def open_source(paths: Sequence[Path], *, distro: str | None = None) -> Source:
         raise
 
 
-@functools.cache
-def _reference_store(ros1: bool) -> Typestore:
-    """The standard definitions a fast decoder was written for: humble's, or noetic's with
-    tf2_msgs/TFMessage (a store of its own, so the shared noetic store is never changed)."""
-    if not ros1:
-        return distro_store("humble")
-    store = get_typestore(Stores.ROS1_NOETIC)
-    store.register(get_types_from_msg(ROS1_TFMESSAGE, "tf2_msgs/msg/TFMessage"))
-    return store
-
-
 # Recordings with the same definitions share one store (registering generates a class per
-# type); stores are only read once built. Each entry holds its
-# fallback, so the id in its key cannot be reused by another object.
-_MERGED: dict[tuple[str, int], tuple[Typestore, Typestore]] = {}
+# type); stores are only read once built.
+_MERGED: dict[tuple[str, str | None], Typestore] = {}
 
 
-def _merged_store(own: Typestore | None, fallback: Typestore) -> tuple[Typestore, str]:
-    """A typestore with ``own``'s definitions and ``fallback``'s for the types it lacks, and
-    where its definitions came from."""
+def _merged_store(
+    own: Typestore | None, distro: str, needed: Iterable[str | None]
+) -> tuple[Typestore, str]:
+    """A typestore with ``own``'s definitions and, if the ``needed`` types are not all in them,
+    the ``distro``'s for the types ``own`` lacks; and where its definitions came from.
+
+    ``own`` itself serves when it is complete (as a ROS 1 bag's always is): the distro's
+    typestore, ~440 classes in a module that takes longer to import than a small recording to
+    read, is only built for a recording that lacks definitions.
+    """
     origin = "distro" if own is None else "recording"
     own_defs = dict(own.fielddefs) if own is not None else {}
-    key = (repr(sorted(own_defs.items())), id(fallback))
+    complete = own is not None and not _lacking(own_defs, needed)
+    key = (repr(sorted(own_defs.items())), None if complete else distro.lower())
     if key in _MERGED:
-        return _MERGED[key][0], origin
-    store = get_typestore(Stores.EMPTY)
-    store.register(own_defs)
-    # The fallback's own classes, not new ones generated from its definitions: building ~440
-    # classes took most of a small recording's `info`.
-    for name in fallback.fielddefs.keys() - store.fielddefs.keys():
-        store.fielddefs[name] = fallback.fielddefs[name]
-        store.types[name] = fallback.types[name]
+        return _MERGED[key], origin
+    if own is not None and complete:
+        store = own
+    else:
+        fallback = distro_store(distro)
+        store = get_typestore(Stores.EMPTY)
+        store.register(own_defs)
+        # The fallback's own classes, not new ones generated from its definitions: building
+        # ~440 classes took most of a small recording's `info`.
+        for name in fallback.fielddefs.keys() - store.fielddefs.keys():
+            store.fielddefs[name] = fallback.fielddefs[name]
+            store.types[name] = fallback.types[name]
     if len(_MERGED) >= 16:
         del _MERGED[next(iter(_MERGED))]
-    _MERGED[key] = (store, fallback)
+    _MERGED[key] = store
     return store, origin
+
+
+def _lacking(fielddefs: Mapping[str, Any], needed: Iterable[str | None]) -> set[str]:
+    """The types among ``needed`` and the types their fields use that ``fielddefs`` lacks."""
+    lacking: set[str] = set()
+    todo = [t for t in needed if t is not None]
+    seen: set[str] = set()
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        if name not in fielddefs:
+            lacking.add(name)
+            continue
+        for _, desc in fielddefs[name][1]:
+            # (NAME, type) for a message field; (ARRAY or SEQUENCE, ((kind, type), n)) for
+            # a list of them; base types name no message.
+            if desc[0] == Nodetype.NAME:
+                todo.append(desc[1])
+            elif desc[0] in (Nodetype.ARRAY, Nodetype.SEQUENCE) and desc[1][0][0] == Nodetype.NAME:
+                todo.append(desc[1][0][1])
+    return lacking
 
 
 def _topic_table(
@@ -354,18 +386,18 @@ def _topic_table(
     return topics
 
 
-def _open_rosbags(
-    paths: tuple[Path, ...], fmt: Format, fallback: Typestore, stack: ExitStack
-) -> Source:
+def _open_rosbags(paths: tuple[Path, ...], fmt: Format, distro: str, stack: ExitStack) -> Source:
     try:
-        reader = AnyReader(list(paths), default_typestore=fallback)
+        # AnyReader wants a default store only to open a bag without definitions; dwatune
+        # decodes with its merged store, which has the distro's types then.
+        reader = AnyReader(list(paths), default_typestore=get_typestore(Stores.EMPTY))
         stack.enter_context(reader)
     except FileNotFoundError:
         raise
     except _DAMAGE_ERRORS as err:
         raise _Damaged(err) from err
     own = reader.typestore if any(c.msgdef.data for c in reader.connections) else None
-    store, origin = _merged_store(own, fallback)
+    store, origin = _merged_store(own, distro, (i.msgtype for i in reader.topics.values()))
     connections: dict[str, list[Connection]] = {}
     for conn in reader.connections:
         connections.setdefault(conn.topic, []).append(conn)
@@ -385,9 +417,7 @@ def _open_rosbags(
     )
 
 
-def _open_mcap_ros1(
-    paths: tuple[Path, ...], fmt: Format, fallback: Typestore, stack: ExitStack
-) -> Source:
+def _open_mcap_ros1(paths: tuple[Path, ...], fmt: Format, distro: str, stack: ExitStack) -> Source:
     from mcap.exceptions import McapError
     from mcap.reader import make_reader
 
@@ -407,15 +437,16 @@ def _open_mcap_ros1(
         if schema.encoding == "ros1msg" and schema.data:
             name = _ros2_name(schema.name)
             own.update(get_types_from_msg(schema.data.decode(), name))
-    own_store = get_typestore(Stores.EMPTY)
-    own_store.register(own)
-    store, origin = _merged_store(own_store if own else None, fallback)
     counts = summary.statistics.channel_message_counts if summary.statistics else {}
     entries = []
     for cid, channel in summary.channels.items():
         channel_schema = summary.schemas.get(channel.schema_id)
         msgtype = _ros2_name(channel_schema.name) if channel_schema else None
         entries.append((channel.topic, msgtype, counts.get(cid, 0)))
+    own_store = get_typestore(Stores.EMPTY)
+    own_store.register(own)
+    needed = (msgtype for _, msgtype, _ in entries)
+    store, origin = _merged_store(own_store if own else None, distro, needed)
     stats = summary.statistics
     return Source(
         paths=paths,
