@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from array import array
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -15,7 +15,7 @@ from dwatune.errors import RecordingError
 from dwatune.geometry import yaw_from_quaternion
 from dwatune.recording.clock import Clock, measure_clock
 from dwatune.recording.odometry import check_twist
-from dwatune.recording.roles import TF, Roles, assign_roles
+from dwatune.recording.roles import ODOM, TF, Roles, assign_roles
 from dwatune.recording.source import Source, open_source
 from dwatune.recording.streams import I64, frame_name, stamp_ns
 
@@ -81,8 +81,9 @@ def describe(
 ) -> RecordingInfo:
     """Summarise a recording: topics, rates, decodability, roles, tf frames, replay hints.
 
-    Every message's receive time is read; only tf and the first messages of each topic are
-    decoded, so this is quick on large recordings.
+    Every message's receive time is read; only tf, the odometry and the first messages of
+    each topic are decoded (with the fast decoders where the type has one), so this is quick
+    on large recordings.
 
     Raises:
         RecordingError: The recording cannot be opened or read.
@@ -91,98 +92,122 @@ def describe(
         roles = assign_roles(src.topics, overrides, recording=src.name)
         # Typed buffers: no Python int per message, however long the recording.
         receive: dict[str, array[int]] = {t: array("q") for t in src.topics}
-        samples: dict[str, list[Any]] = {t: [] for t in src.topics}
+        samples: dict[str, list[_Sample]] = {t: [] for t in src.topics}
         failed: dict[str, str] = {}
         frames: dict[tuple[str, str], list[int]] = {}
-        # Every tf message is read for the frames; the fast decoder keeps that cheap.
-        tf_topics = {t: src.fast_decoder(t) for t, m in src.topics.items() if m.msgtype == TF}
-        # Every odometry message too, to compare its twist with its poses.
-        odom = _OdomRows(src, roles.odom) if roles.odom and roles.odom in src.topics else None
+        fast = {t: d for t in src.topics if (d := src.fast_decoder(t)) is not None}
+        # Every tf message is read for the frames, every odometry message to compare its
+        # twist with its poses; the fast decoders keep that cheap.
+        tf_topics = {t for t, m in src.topics.items() if m.msgtype == TF}
+        odom = roles.odom if roles.odom and roles.odom in src.topics else None
+        odom_rows: list[tuple[float, ...]] = []
         for topic, t, data in src.raw(src.topics):
             receive[topic].append(t)
-            if not src.topics[topic].decodes or topic in failed:
+            meta = src.topics[topic]
+            if not meta.decodes or topic in failed:
                 continue
-            if odom is not None and topic == odom.topic:
-                odom.add(t, data)
-            static = topic == roles.tf_static
-            index = len(receive[topic]) - 1
-            sampling = index % max(1, src.topics[topic].count // _HEADER_SAMPLES) == 0
-            if not sampling:
-                decoder = tf_topics.get(topic)
-                fields = decoder(data) if decoder is not None else None
-                if fields is not None:
-                    _add_frames(frames, fields[1], fields[2], static=static)
-                    continue
-                if topic not in tf_topics:
-                    continue
+            sampling = (len(receive[topic]) - 1) % max(1, meta.count // _HEADER_SAMPLES) == 0
+            if not (sampling or topic == odom or topic in tf_topics):
+                continue
             try:
-                msg = src.decode(topic, data)
+                read = _read(src, topic, data, fast.get(topic))
             except RecordingError as err:
-                failed[topic] = str(err).split(": ", 2)[-1]
+                # an odometry message between the samples only misses its row
+                if sampling or topic in tf_topics:
+                    failed[topic] = str(err).split(": ", 2)[-1]
                 continue
+            if topic == odom and read.odom is not None:
+                stamp, *values = read.odom
+                odom_rows.append((stamp or t, *values))
             if topic in tf_topics:
-                parents = [tr.header.frame_id for tr in msg.transforms]
-                _add_frames(
-                    frames, parents, [tr.child_frame_id for tr in msg.transforms], static=static
-                )
-            if sampling:
-                samples[topic].append((t, msg))
+                _add_frames(frames, read.links, static=topic == roles.tf_static)
+            if sampling and read.header is not None:
+                samples[topic].append((t, *read.header, read.child))
         info = _summary(src, roles, receive, samples, failed, frames)
         if odom is not None:
-            info.replay.extend(odom.check())
+            info.replay.extend(_check_odometry(odom, odom_rows))
         return info
 
 
-@dataclass(slots=True)
-class _OdomRows:
-    """The odometry's time, pose and twist of every message, for :func:`check_twist`."""
+_Sample = tuple[int, str, int, str | None]
+"""A sampled message's receive time, header frame and stamp, and child frame (odometry)."""
 
-    src: Source
-    topic: str
-    rows: list[tuple[float, ...]] = field(default_factory=list)
-    _fast: Callable[[bytes | memoryview], Any] | None = field(init=False, default=None)
 
-    def __post_init__(self) -> None:
-        self._fast = self.src.fast_decoder(self.topic)
+@dataclass(frozen=True, slots=True)
+class _Read:
+    """What ``info`` reads of one message."""
 
-    def add(self, receive: int, data: bytes | memoryview) -> None:
-        fields = self._fast(data) if self._fast is not None else None
-        if fields is not None:
-            stamp, _, _, (x, y, qx, qy, qz, qw), (vx, vy, wz) = fields
-        else:
-            try:
-                msg = self.src.decode(self.topic, data)
-            except RecordingError:
-                return
-            stamp = stamp_ns(msg.header)
-            x, y = msg.pose.pose.position.x, msg.pose.pose.position.y
-            q = msg.pose.pose.orientation
-            qx, qy, qz, qw = q.x, q.y, q.z, q.w
-            t = msg.twist.twist
-            vx, vy, wz = t.linear.x, t.linear.y, t.angular.z
-        self.rows.append((stamp or receive, x, y, qx, qy, qz, qw, vx, vy, wz))
+    header: tuple[str, int] | None
+    """(frame_id, stamp_ns) of its header, or of its first transform's for tf."""
+    links: tuple[tuple[str, str], ...] = ()
+    """(parent, child) of each transform of a tf message."""
+    child: str | None = None
+    """An odometry's child_frame_id."""
+    odom: tuple[float, ...] | None = None
+    """An odometry's stamp, x, y, orientation quaternion, vx, vy and omega."""
 
-    def check(self) -> list[str]:
-        """One line per axis on which the twist disagrees with the poses."""
-        if len(self.rows) < 2:
-            return []
-        a = np.array(self.rows, dtype=np.float64)
-        order = np.argsort(a[:, 0], kind="stable")
-        a = a[order]
-        t = a[:, 0].astype(np.int64)
-        pose = np.column_stack([a[:, 1], a[:, 2], yaw_from_quaternion(*a[:, 3:7].T)])
-        return [d.describe(self.topic) for d in check_twist(t, pose, a[:, 7:10])]
+
+def _read(
+    src: Source, topic: str, data: bytes | memoryview, fast: Callable[..., Any] | None
+) -> _Read:
+    """What ``info`` needs of a message, by its fast decoder where it parses the bytes.
+
+    Raises:
+        RecordingError: The bytes do not decode as the topic's type.
+    """
+    fields = fast(data) if fast is not None else None
+    msgtype = src.topics[topic].msgtype
+    if fields is None:
+        return _from_message(msgtype, src.decode(topic, data))
+    if msgtype == TF:
+        stamps, parents, children, _ = fields
+        first = (parents[0], int(stamps[0])) if parents else None
+        return _Read(first, tuple(zip(parents, children, strict=True)))
+    if msgtype == ODOM:
+        stamp, frame, child, pose, twist = fields
+        return _Read((frame, stamp), child=child, odom=(stamp, *pose, *twist))
+    return _Read((fields[1], fields[0]))
+
+
+def _from_message(msgtype: str, msg: Any) -> _Read:
+    """:func:`_read` of a message rosbags decoded."""
+    header = getattr(msg, "header", None)
+    transforms = (getattr(msg, "transforms", None) or []) if msgtype == TF else []
+    if header is None and transforms:
+        header = transforms[0].header
+    first = (header.frame_id, stamp_ns(header)) if header is not None else None
+    links = tuple((tr.header.frame_id, tr.child_frame_id) for tr in transforms)
+    if msgtype != ODOM:
+        return _Read(first, links)
+    pose, q, twist = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    values = (pose.x, pose.y, q.x, q.y, q.z, q.w, twist.linear.x, twist.linear.y)
+    return _Read(
+        first,
+        child=msg.child_frame_id,
+        odom=(stamp_ns(msg.header), *values, twist.angular.z),
+    )
+
+
+def _check_odometry(topic: str, rows: list[tuple[float, ...]]) -> list[str]:
+    """One line per axis on which the odometry's twist disagrees with its poses."""
+    if len(rows) < 2:
+        return []
+    a = np.array(rows, dtype=np.float64)
+    order = np.argsort(a[:, 0], kind="stable")
+    a = a[order]
+    t = a[:, 0].astype(np.int64)
+    pose = np.column_stack([a[:, 1], a[:, 2], yaw_from_quaternion(*a[:, 3:7].T)])
+    return [d.describe(topic) for d in check_twist(t, pose, a[:, 7:10])]
 
 
 def _add_frames(
     frames: dict[tuple[str, str], list[int]],
-    parents: list[str],
-    children: list[str],
+    links: Iterable[tuple[str, str]],
     *,
     static: bool,
 ) -> None:
     """Count each (parent, child) transform: [how many, how many on /tf_static]."""
-    for parent, child in zip(parents, children, strict=True):
+    for parent, child in links:
         entry = frames.setdefault((frame_name(parent), frame_name(child)), [0, 0])
         entry[0] += 1
         entry[1] += static
@@ -200,18 +225,11 @@ def _tree(frames: dict[tuple[str, str], list[int]]) -> dict[str, dict[str, Any]]
     return dict(sorted(tree.items()))
 
 
-def _header_stats(samples: list[Any]) -> tuple[str | None, tuple[I64, I64]]:
+def _header_stats(samples: list[_Sample]) -> tuple[str | None, tuple[I64, I64]]:
     """The header frame of a topic's sampled messages and their (receive, stamp) arrays."""
-    frame, receive, stamp = None, [], []
-    for t, msg in samples:
-        header = getattr(msg, "header", None)
-        if header is None and getattr(msg, "transforms", None):
-            header = msg.transforms[0].header
-        if header is None:
-            continue
-        frame = frame_name(header.frame_id)
-        receive.append(t)
-        stamp.append(stamp_ns(header))
+    frame = frame_name(samples[-1][1]) if samples else None
+    receive = [t for t, _, _, _ in samples]
+    stamp = [s for _, _, s, _ in samples]
     return frame, (np.asarray(receive, np.int64), np.asarray(stamp, np.int64))
 
 
@@ -219,7 +237,7 @@ def _summary(
     src: Source,
     roles: Roles,
     receive: dict[str, array[int]],
-    samples: dict[str, list[Any]],
+    samples: dict[str, list[_Sample]],
     failed: dict[str, str],
     frame_counts: dict[tuple[str, str], list[int]],
 ) -> RecordingInfo:
@@ -232,8 +250,8 @@ def _summary(
     links = {child: f["parent"] for child, f in frames.items()}
     if roles.odom and samples[roles.odom]:
         # the replay uses the odometry as odom -> base when tf lacks it
-        odom_msg = samples[roles.odom][0][1]
-        links.setdefault(frame_name(odom_msg.child_frame_id), frame_name(odom_msg.header.frame_id))
+        _, parent, _, child = samples[roles.odom][0]
+        links.setdefault(frame_name(child or ""), frame_name(parent))
     stamped = {n: pair for n, (_, pair) in stats.items() if n != roles.tf_static}
     clock = measure_clock("header", stamped, roles.clock_preference())
     topics = []
