@@ -1,8 +1,10 @@
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from dwatune.errors import RecordingError
-from dwatune.recording.clock import measure_clock
+from dwatune.recording.clock import _median_f64, measure_clock
 
 S = 1_000_000_000
 DECADES = 50 * 365 * 86400 * S  # wall-clock receive times vs simulation-time stamps
@@ -62,3 +64,10 @@ def test_no_stamps_at_all_is_receive_time():
 def test_unknown_clock_is_a_user_error():
     with pytest.raises(RecordingError, match="unknown clock 'wall'"):
         measure_clock("wall", {})
+
+
+@given(st.lists(st.integers(-(2**62), 2**62), min_size=1, max_size=60))
+def test_float_median_is_numpys(values):
+    # offsets in ns, as the clock's knots take them
+    a = np.asarray(values, np.int64).astype(np.float64)
+    assert _median_f64(a.copy()) == np.median(a)

@@ -5,11 +5,13 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from dwatune.cli.app import app
 from dwatune.recording import describe, open_recording
-from dwatune.recording.odometry import check_twist, pose_velocity
+from dwatune.recording.odometry import check_twist, percentile, pose_velocity
 from dwatune.recording.ticks import _held_many
 from dwatune.recording.writer import RecordingWriter
 
@@ -125,3 +127,12 @@ def test_cmd_hold_counts_sparse_commands_and_the_replay_says_how_many(tmp_path):
         .exit_code
         == 2
     )
+
+
+@given(
+    st.lists(st.floats(0, 1e6, allow_nan=False), min_size=1, max_size=600),
+    st.sampled_from([0.0, 10.0, 50.0, 90.0, 99.0, 100.0]),
+)
+def test_percentile_is_numpys(values, q):
+    a = np.asarray(values)
+    assert percentile(a, q) == float(np.percentile(a, q))

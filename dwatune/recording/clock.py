@@ -96,6 +96,15 @@ class Clock:
         return out
 
 
+def _median_f64(values: F64) -> float:
+    """``np.median`` of NaN-free ``values`` (the same float: the mean of the middle two), which
+    it reorders; without the NaN check that imports numpy.ma, a sixth of ``info``'s imports."""
+    n = values.shape[0]
+    mid = sorted({(n - 1) // 2, n // 2})
+    values.partition(mid)
+    return float((values[mid[0]] + values[mid[-1]]) / 2)
+
+
 def _knots(receive: I64, stamp: I64, base: int) -> tuple[I64, F64]:
     """Block medians of the offset along receive time: robust to latency jitter, and a few
     hundred points however long the recording."""
@@ -107,7 +116,7 @@ def _knots(receive: I64, stamp: I64, base: int) -> tuple[I64, F64]:
     for i in range(0, receive.shape[0], size):
         r, s = receive[i : i + size], stamp[i : i + size]
         knots_r.append(median_ns(r))
-        knots_d.append(float(np.median((s - r - base).astype(np.float64))))
+        knots_d.append(_median_f64((s - r - base).astype(np.float64)))
     return np.asarray(knots_r, np.int64), np.asarray(knots_d)
 
 

@@ -8,6 +8,7 @@ difference over a short span, turned into the robot frame, is the velocity they 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,15 +88,31 @@ class Disagreement:
         )
 
 
+def percentile(values: F64, q: float = PERCENTILE) -> float:
+    """``np.percentile(values, q)`` of finite ``values`` (its linear method, the same float),
+    without the np.unique inside numpy's, which imports numpy.ma."""
+    n: int = values.shape[0]
+    virtual = (n - 1) * (q / 100)
+    lo = math.floor(virtual)
+    hi = min(lo + 1, n - 1)
+    part = np.partition(values, sorted({lo, hi}))
+    a, b = float(part[lo]), float(part[hi])
+    t = virtual - lo
+    # numpy's lerp: from the nearer end, so that t = 1 gives b exactly
+    return b - (b - a) * (1 - t) if t >= 0.5 else a + (b - a) * t
+
+
 def check_twist(t_ns: I64, pose: F64, twist: F64) -> list[Disagreement]:
     """The axes on which ``twist`` (N, 3) disagrees with the velocity of ``pose`` (N, 3):
     |difference| above the axis's tolerance and above half the poses' own speed on most
     (90 %) messages (at most :data:`CHECKED` of them, spread evenly). Empty when fewer than 10
     messages can be compared."""
     n = t_ns.shape[0]
-    at = np.unique(np.linspace(0, n - 1, min(n, CHECKED)).astype(np.intp)) if n else None
-    if at is None:
+    if not n:
         return []
+    at = np.linspace(0, n - 1, min(n, CHECKED)).astype(np.intp)
+    # sorted, so repeats are neighbours (np.unique imports numpy.ma, a tenth of info's start)
+    at = at[np.concatenate(([True], at[1:] != at[:-1]))]
     derived = pose_velocity(t_ns, pose, at=at)
     both = np.isfinite(derived).all(axis=1) & np.isfinite(twist[at]).all(axis=1)
     if np.count_nonzero(both) < 10:
@@ -106,9 +123,9 @@ def check_twist(t_ns: I64, pose: F64, twist: F64) -> list[Disagreement]:
     turned = np.column_stack([c * tw[:, 0] + s * tw[:, 1], -s * tw[:, 0] + c * tw[:, 1], tw[:, 2]])
     out = []
     for k, axis in enumerate(AXES):
-        error = float(np.percentile(np.abs(tw[:, k] - d[:, k]), PERCENTILE))
-        scale = float(np.percentile(np.abs(d[:, k]), PERCENTILE))
+        error = percentile(np.abs(tw[:, k] - d[:, k]))
+        scale = percentile(np.abs(d[:, k]))
         if error > TOLERANCE[k] and error > 0.5 * scale:
-            again = float(np.percentile(np.abs(turned[:, k] - d[:, k]), PERCENTILE))
+            again = percentile(np.abs(turned[:, k] - d[:, k]))
             out.append(Disagreement(axis, UNITS[k], error, scale, again <= TOLERANCE[k]))
     return out
