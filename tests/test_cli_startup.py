@@ -13,7 +13,7 @@ from tests import scenario
 ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = [ROOT / "recordings" / n for n in ("door_ridgeback.bag", "door_ridgeback.mcap")]
 SHIPPED.append(ROOT / "recordings" / "door_ridgeback_ros2")
-HEAVY = ("numba", "matplotlib", "pandas", "pydantic", "numpy.ma", "dwatune.recording.ticks")
+HEAVY = ("numba", "matplotlib", "pandas", "numpy.ma", "dwatune.recording.ticks")
 STORES = "rosbags.typesys.stores."
 
 

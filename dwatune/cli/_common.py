@@ -8,13 +8,11 @@ tables fit its width by wrapping their note columns only (:func:`print_table`).
 
 from __future__ import annotations
 
-import importlib
 import logging
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
-from typing import Any, get_args, get_origin
+from typing import Any
 
 import typer
 from rich.console import Console, ConsoleDimensions
@@ -24,20 +22,6 @@ from rich.table import Table
 from typer.core import TyperCommand, TyperGroup, TyperOption
 
 from dwatune.errors import DwatuneError
-
-
-def _typer_path_check() -> Callable[..., Any] | None:
-    """typer's check of a path value (typer 0.27 on, None before: click coerced then, with no
-    pydantic to avoid), which needs no pydantic when given a ``Path``."""
-    try:
-        module = importlib.import_module("typer._param_types")
-    except ImportError:
-        return None
-    check: Callable[..., Any] | None = getattr(module, "coerce_cli_path", None)
-    return check
-
-
-_COERCE_PATH = _typer_path_check()
 
 #: The width of a console that is not a terminal: wide enough for any cell (paths included).
 UNBOUNDED = 100_000
@@ -99,70 +83,6 @@ def print_table(table: Table, console: Console | None = None) -> None:
     out.print(table)
 
 
-class _PlainValues:
-    """typer's coercion of a ``str``, a ``Path``, a list of either, or a flag's ``bool``,
-    without the pydantic TypeAdapter typer (0.27 on) builds for every parameter: importing
-    pydantic and building the adapters was a fifth of ``dwatune info``'s start. The same
-    values; paths go through typer's own checks (``exists``, ``dir_okay``, ...), given a
-    ``Path`` so that they skip pydantic too; a value of another kind (a flag's text from an
-    environment variable, several values for one) goes to typer's own coercion."""
-
-    def __init__(self, item: type[Any], many: bool, info: Any) -> None:
-        self.item, self.many, self.info = item, many, info
-
-    def coerce(self, value: Any, param: Any, ctx: Any) -> Any:
-        """The value typer would give the command (its RuntimeParam.coerce)."""
-        many_values = param.multiple or param.nargs == -1
-        if value is None:
-            return () if many_values else None
-        if many_values and isinstance(value, str):
-            raise typer.BadParameter("Value must be an iterable.", ctx=ctx, param=param)
-        if self.item is bool:
-            return value if isinstance(value, bool) else _typer_coercion(value, param, ctx)
-        if not self.many and isinstance(value, (list, tuple)):
-            return _typer_coercion(value, param, ctx)
-        if self.many:
-            items = value if isinstance(value, (list, tuple)) else [value]
-            return [self._one(v, param, ctx) for v in items]
-        return self._one(value, param, ctx)
-
-    def _one(self, value: Any, param: Any, ctx: Any) -> Any:
-        if self.item is str:
-            return value if isinstance(value, str) else str(value)
-        path = value if isinstance(value, Path) else Path(value)
-        assert _COERCE_PATH is not None  # only made when typer has it
-        return _COERCE_PATH(path, self.info, path_type=Path, param=param, ctx=ctx)
-
-
-def _typer_coercion(value: Any, param: Any, ctx: Any) -> Any:
-    """typer's own coercion of ``value`` for ``param``."""
-    build = importlib.import_module("typer._coercion").build_runtime_param
-    return build(param.type_descriptor).coerce(value, param=param, ctx=ctx)
-
-
-def _plain_coercion(params: list[Any]) -> None:
-    """Give each parameter of a plain ``str``, ``Path`` (or a list of them) or ``bool`` the
-    coercion :class:`_PlainValues` where typer would build a pydantic adapter for it; typer's
-    own coercion stays for every other type and for typer versions without that machinery."""
-    if _COERCE_PATH is None:
-        return
-    for param in params:
-        desc = getattr(param, "type_descriptor", None)
-        if desc is None or getattr(param, "_runtime_param", False) is not None:
-            continue
-        info = desc.parameter_info
-        annotation = desc.annotation
-        many = get_origin(annotation) is list
-        item = get_args(annotation)[0] if many else annotation
-        if item is bool and many:
-            continue
-        plain = item in (str, bool) or (
-            item is Path and info.path_type is None and not info.resolve_path
-        )
-        if plain and info.parser is None and not info.allow_dash and desc.file_annotation is None:
-            param._runtime_param = _PlainValues(item, many, info)
-
-
 def _flags_as_flags(params: list[Any]) -> None:
     """Give every flag an empty metavar: typer's help would otherwise show them as ``<bool>``,
     as if they took a value."""
@@ -177,7 +97,6 @@ class Command(TyperCommand):
     def get_params(self, ctx: Any) -> list[Any]:
         params = super().get_params(ctx)
         _flags_as_flags(params)
-        _plain_coercion(params)
         return params
 
 
@@ -187,7 +106,6 @@ class Group(TyperGroup):
     def get_params(self, ctx: Any) -> list[Any]:
         params = super().get_params(ctx)
         _flags_as_flags(params)
-        _plain_coercion(params)
         return params
 
 
