@@ -227,8 +227,8 @@ class SampleStatus(IntEnum):
     """Legal, but refused by a planner rule (e.g. an in-place turn that does not bring the
     heading closer to the goal)."""
     SKIPPED = 9
-    """Not rolled out: the least cost its rollout could have was no better than the chosen
-    sample's, so it could not change the decision (legality unknown)."""
+    """Not rolled out, or not to its end: the least cost its rollout could have could not beat
+    the chosen sample's, so it could not change the decision (legality unknown)."""
 
 
 STATUS_NAMES = tuple(s.name.lower() for s in SampleStatus)

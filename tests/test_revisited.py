@@ -250,9 +250,9 @@ FOOT22 = ROUND.vertices
 def test_search_matches_reference(
     keep: bool, seed: int, heading: bool, attractor: bool, esc: bool
 ) -> None:
-    """Complete: every total is the reference's. Pruned (no keep_rollouts): the same statuses
-    and choice; a legal sample may be left uncosted (NaN), only if the reference costs it at
-    least the chosen one's cost."""
+    """Complete: every total is the reference's. Pruned (no keep_rollouts): the same choice, and
+    the same status and total for every sample not SKIPPED; a sample is SKIPPED only where it
+    cannot win (illegal, costlier than the choice, or a tie after it)."""
     rng = np.random.default_rng(seed)
     data = rng.choice(np.array([0, 0, 0, 40, 200, 253, 254, 255], dtype=np.uint8), size=(24, 24))
     data[8:16, 8:16] = rng.choice(np.array([0, 0, 30, 253], dtype=np.uint8), size=(8, 8))
@@ -300,19 +300,15 @@ def test_search_matches_reference(
     )  # fmt: skip
     want = np.array(totals)
     skipped = s.status == SampleStatus.SKIPPED
-    uncosted = np.isnan(s.total) & (s.status == SampleStatus.KEPT)
-    assert keep is False or not (uncosted.any() or skipped.any())
-    # what is skipped or left uncosted could not win: illegal, costlier, or a later tie
-    index = np.arange(len(want))
-    for left in (skipped, uncosted & (index < best)):
-        assert np.all(np.isnan(want[left]) | (want[left] > (want[best] if best >= 0 else -1)))
-    later = uncosted & (index > best)
-    assert np.all(want[later] >= want[best])
-    assert np.all(np.isnan(s.terms[uncosted, 2]))
+    assert keep is False or not skipped.any()
+    # what is skipped could not win: illegal, costlier, or a later tie
+    for i in np.flatnonzero(skipped):
+        assert statuses[i] != SampleStatus.KEPT or (totals[i], i) > (totals[best], best)
     assert [st for st, k in zip(statuses, skipped, strict=True) if not k] == s.status[
         ~skipped
     ].tolist()
-    np.testing.assert_array_equal(s.total[~uncosted & ~skipped], want[~uncosted & ~skipped])
+    # everything not skipped is costed exactly
+    np.testing.assert_array_equal(s.total[~skipped], want[~skipped])
     assert s.chosen == best
     if best >= 0:
         assert s.chosen_rollout is not None

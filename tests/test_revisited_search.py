@@ -91,10 +91,9 @@ def test_every_rollout_is_trajectory_planners(
 def test_pruned_search_skips_exactly_what_cannot_win(
     seed: int, heading: bool, attractor: bool, escaping: bool
 ) -> None:
-    """Against the plain reference's full computation: the same choice, the same status for every
-    sample rolled out, SKIPPED exactly where the least possible cost cannot beat the choice
-    (or no rollout can be legal), every cost found equal, and one left uncosted only where it is
-    at least the choice's."""
+    """Against the plain reference's full computation: the same choice, the same status and cost
+    for every sample rolled out to its end, SKIPPED wherever the least possible cost cannot beat
+    the choice (or no rollout can be legal), and SKIPPED only where the sample cannot win."""
     cm, pose, plan = scene(seed)
     rng = np.random.default_rng(seed + 2)
     p = RevisitedParams(vx_samples=4, vy_samples=3, vtheta_samples=4, min_vel_x=-0.2,
@@ -145,18 +144,16 @@ def test_pruned_search_skips_exactly_what_cannot_win(
         return
     lows = [ref.least_cost(path_grid, goal_grid, 0.05, 0.0, 0.0, (x, y, th), vel32, smp, c)
             if mv else None for smp, mv in zip(samples, moving, strict=True)]  # fmt: skip
-    want_skipped = ref.skipped(lows, totals, best)
-    assert (s.status == SampleStatus.SKIPPED).tolist() == want_skipped
-    seen = ~np.array(want_skipped)
+    skipped = s.status == SampleStatus.SKIPPED
+    # skipped before any rollout: exactly what the least possible costs rule out
+    assert np.all(skipped[np.array(ref.skipped(lows, totals, best))])
+    # skipped on the way: only what cannot win (illegal, costlier, or a later tie)
+    for i in np.flatnonzero(skipped):
+        assert statuses[i] != SampleStatus.KEPT or (totals[i], i) > (totals[best], best)
+    seen = ~skipped
     assert s.status[seen].tolist() == [st for st, k in zip(statuses, seen, strict=True) if k]
     want = np.array(totals)
-    costed = ~np.isnan(s.total)
-    np.testing.assert_array_equal(s.total[costed], want[costed])
-    uncosted = seen & moving & ~costed & (s.status == SampleStatus.KEPT)
-    if best >= 0:
-        assert np.all(want[uncosted] >= want[best])
-    else:
-        assert not uncosted.any()
+    np.testing.assert_array_equal(s.total[seen], want[seen])
 
 
 @pytest.mark.kernels
@@ -171,3 +168,79 @@ def test_stable_argsort_is_numpys(values: list[float]) -> None:
 def test_stable_argsort_refuses_nan() -> None:
     with pytest.raises(ValueError, match="without NaN"):
         stable_argsort(np.array([1.0, math.nan]))
+
+
+def tie_scene(seed: int) -> tuple[Costmap, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A 40 x 40 map at 0.05 m and integer distance grids: with unit weights every cost is a
+    small integer, so ties between samples are the rule. Every third seed's map is a ramp (cost
+    up by one a column, goal distance down by one) over which the rollouts toward +x all tie,
+    the slower (earlier) ones with the higher least possible cost; the others are random."""
+    rng = np.random.default_rng(seed)
+    cols = np.arange(40, dtype=np.float64)
+    if seed % 3 == 2:
+        data = np.tile(np.arange(40, dtype=np.uint8), (40, 1))
+        goal_grid = np.tile(40.0 - cols, (40, 1))
+        path_grid = np.zeros(data.shape)
+        pose = np.array([1.0, 1.0, float(rng.uniform(-0.3, 0.3))])
+    else:
+        data = rng.choice(np.array([0, 0, 0, 1, 2, 3, 20, 254], dtype=np.uint8), size=(40, 40))
+        data[14:26, 14:26] = rng.choice(np.array([0, 0, 1, 2], dtype=np.uint8), size=(12, 12))
+        path_grid = rng.integers(0, 3, data.shape).astype(np.float64)
+        goal_grid = rng.integers(0, 3, data.shape).astype(np.float64)
+        pose = np.array([1.0, 1.0, float(rng.uniform(-3, 3))])
+    plan = np.array([[1.0, 1.0, 0.0], [1.8, float(rng.uniform(0.2, 1.8)), 0.0]])
+    return Costmap(data, 0.05, 0.0, 0.0), pose, plan, path_grid, goal_grid
+
+
+@pytest.mark.kernels
+def test_ties_that_cannot_win_are_skipped_and_the_choice_is_the_complete_searchs() -> None:
+    """Synthetic ticks full of exact ties, searched without keep_rollouts and with it (the
+    reference): the same choice, cost, terms and rollout; every sample not SKIPPED has the
+    complete search's status and total; a SKIPPED one cannot win (illegal, costlier, or a tie
+    after the choice). The ticks include later ties that are skipped, and choices that had to
+    displace a later sample of the same cost reached first (a tie that can win is rolled out)."""
+    skipped_ties = displaced = 0
+    for seed in range(40):
+        cm, pose, plan, path_grid, goal_grid = tie_scene(seed)
+        rng = np.random.default_rng(seed)
+        p = RevisitedParams(vx_samples=5, vy_samples=4, vtheta_samples=5, min_vel_x=-0.3,
+                            path_distance_bias=1.0, goal_distance_bias=1.0, occdist_scale=1.0,
+                            meter_scoring=False, sim_time=float(rng.uniform(0.5, 1.2)),
+                            heading_scoring=seed % 4 == 3)  # fmt: skip
+        v = vel(*rng.uniform(-0.2, 0.2, 3))
+        lim = tick_limits(p, v, 1.0, seed % 2 == 1, 0.05)
+        smp = sample_velocities(lim, p)
+        samples = np.column_stack([smp.vx, smp.vy, smp.omega])
+        cfg = rollout_config(p, cm, plan)
+        args = (cm, ROUND.vertices, path_grid, goal_grid, plan, pose, v, cfg, samples,
+                smp.moving)  # fmt: skip
+        full = search(*args, keep_rollouts=True)
+        pruned = search(*args, keep_rollouts=False)
+        best = full.best
+        assert pruned.best == best
+        assert not (full.status == SampleStatus.SKIPPED).any()
+        if best < 0:
+            assert pruned.best_rollout is None
+            continue
+        assert pruned.best_cost == full.best_cost
+        np.testing.assert_array_equal(pruned.terms[best], full.terms[best])
+        assert pruned.best_rollout is not None
+        assert full.best_rollout is not None
+        np.testing.assert_array_equal(pruned.best_rollout, full.best_rollout)
+        skipped = pruned.status == SampleStatus.SKIPPED
+        seen = ~skipped
+        np.testing.assert_array_equal(pruned.status[seen], full.status[seen])
+        np.testing.assert_array_equal(pruned.total[seen], full.total[seen])
+        np.testing.assert_array_equal(pruned.terms[seen], full.terms[seen])
+        kept = full.status == SampleStatus.KEPT
+        for i in np.flatnonzero(skipped & kept):
+            assert (full.total[i], i) > (full.best_cost, best)
+        index = np.arange(len(samples))
+        tie = kept & (full.total == full.best_cost)
+        skipped_ties += int((skipped & tie & (index > best)).sum())
+        # least possible costs (no heading term): a later tie whose bound is below the choice's
+        # is rolled out before it and must be displaced by the choice's earlier index
+        low = full.terms[:, 0] + full.terms[:, 1]
+        displaced += int((tie & (index > best) & (low < low[best])).any())
+    assert skipped_ties > 0
+    assert displaced > 0

@@ -112,10 +112,11 @@ def _revisited_search_kernel(
 
     Without ``prune`` every moving sample is rolled out in order. With it, each one's least
     possible cost is found first (the distances its cost takes, occ_cost and heading 0),
-    and the samples are rolled out from the lowest bound up, each with the best cost so far as
-    its bound (see ``_tp_rollout_kernel``), until no sample left can beat the best (a lower
-    cost, or the same cost at a lower index, as the loop in order keeps the first least cost):
-    those are SKIPPED. The best is the in-order loop's.
+    and the samples are rolled out from the lowest bound up until no sample left can beat the
+    best (a lower cost, or the same cost at a lower index, as the loop in order keeps the first
+    least cost): those are SKIPPED. A rollout stops, SKIPPED too, at the first pose where its
+    least possible cost so far (with the occ_cost of its poses so far) cannot beat the best so
+    far by that rule: it cannot change the decision. The best is the in-order loop's.
 
     The loops are written out in this one function: numba counts a reference to every array
     passed to a call, which per pose would cost more than the pose.
@@ -221,9 +222,9 @@ def _revisited_search_kernel(
         at = offsets[i]
         dt = cfg.sim_time / n
         vx_s, vy_s = samples[i, 0], samples[i, 1]
+        # a rolled-out sample's end pose is legal here (its bound is finite), so its least
+        # possible cost so far is below the bound until the poses' costs raise it
         pruning = c_o >= 0.0 and bound < math.inf
-        # a rolled-out sample's end pose is legal here (its bound is finite)
-        exact = not (pruning and low[i] >= bound)
         x, y, vx, vy = x0, y0, vx0, vy0
         path_dist = 0.0
         goal_dist = 0.0
@@ -288,8 +289,7 @@ def _revisited_search_kernel(
             if f < 0.0:
                 st, stored = (OFF_MAP if f == -3.0 else COLLISION), k
                 break
-            if exact:
-                occ = max(max(occ, f), centre)
+            occ = max(max(occ, f), centre)
             if simple_attractor:
                 gdx = x - cfg.goal_x
                 gdy = y - cfg.goal_y
@@ -302,19 +302,20 @@ def _revisited_search_kernel(
                 if impossible <= goal_dist or impossible <= path_dist:
                     st, stored = NO_PATH, k
                     break
-            if exact and pruning:
-                exact = _tp_cost_kernel(cfg, occ, path_end[i], goal_end[i], heading_diff) < bound
+            if pruning:
+                least = _tp_cost_kernel(cfg, occ, path_end[i], goal_end[i], heading_diff)
+                if least >= bound:
+                    # whatever the rest of the rollout finds, it cannot win: not rolled further
+                    st, stored = SKIPPED, 0
+                    break
         npts[i] = stored
         status[i] = st
         if st != KEPT:
             continue
         terms[i, 0] = path_dist
         terms[i, 1] = goal_dist
-        terms[i, 3] = heading_diff
-        if not exact:
-            # legal, and costing at least the bound: not costed
-            continue
         terms[i, 2] = occ
+        terms[i, 3] = heading_diff
         cost = _tp_cost_kernel(cfg, occ, path_dist, goal_dist, heading_diff)
         total[i] = cost
         if cost >= 0.0 and (best < 0 or cost < best_cost or (cost == best_cost and i < best)):
@@ -364,9 +365,9 @@ def search(
     ``cfg`` is TrajectoryPlanner's rollout configuration (:mod:`dwatune.planners.trajectory.
     scene`); ``moving`` False marks the dead-band samples, never rolled out.
     ``threads`` > 1 splits the samples into chunks searched in parallel threads; the result does
-    not depend on it. Without ``keep_rollouts`` the samples whose least possible cost cannot
-    beat the best are SKIPPED, and a legal sample found unable to win on the way is not costed
-    (status KEPT, total and occ_cost NaN); with it every sample is rolled out and costed.
+    not depend on it. Without ``keep_rollouts`` a sample whose least possible cost, before its
+    rollout or at any pose of it, cannot beat the best is SKIPPED (not rolled out further, no
+    terms); with it every sample is rolled out and costed.
     """
     smp = np.ascontiguousarray(samples, dtype=np.float64)
     mov = np.ascontiguousarray(moving, dtype=np.bool_)
