@@ -145,8 +145,12 @@ def test_pruned_search_skips_exactly_what_cannot_win(
     lows = [ref.least_cost(path_grid, goal_grid, 0.05, 0.0, 0.0, (x, y, th), vel32, smp, c)
             if mv else None for smp, mv in zip(samples, moving, strict=True)]  # fmt: skip
     skipped = s.status == SampleStatus.SKIPPED
-    # skipped before any rollout: exactly what the least possible costs rule out
-    assert np.all(skipped[np.array(ref.skipped(lows, totals, best))])
+    # after the first legal sample (up to it the loop's order is kept), skipped before any
+    # rollout: every sample the least possible costs rule out
+    legal = [i for i, st in enumerate(statuses) if st == SampleStatus.KEPT]
+    ruled_out = np.array(ref.skipped(lows, totals, best))
+    ruled_out[: legal[0] + 1 if legal else len(statuses)] = False
+    assert np.all(skipped[ruled_out])
     # skipped on the way: only what cannot win (illegal, costlier, or a later tie)
     for i in np.flatnonzero(skipped):
         assert statuses[i] != SampleStatus.KEPT or (totals[i], i) > (totals[best], best)
@@ -197,16 +201,21 @@ def test_ties_that_cannot_win_are_skipped_and_the_choice_is_the_complete_searchs
     """Synthetic ticks full of exact ties, searched without keep_rollouts and with it (the
     reference): the same choice, cost, terms and rollout; every sample not SKIPPED has the
     complete search's status and total; a SKIPPED one cannot win (illegal, costlier, or a tie
-    after the choice). The ticks include later ties that are skipped, and choices that had to
-    displace a later sample of the same cost reached first (a tie that can win is rolled out)."""
-    skipped_ties = displaced = 0
+    after the choice); with nothing legal, every status is the complete search's. The ticks
+    include later ties that are skipped, choices that had to displace a later sample of the
+    same cost reached first (a tie that can win is rolled out), and ticks with nothing legal."""
+    skipped_ties = displaced = no_legal = 0
     for seed in range(40):
         cm, pose, plan, path_grid, goal_grid = tie_scene(seed)
         rng = np.random.default_rng(seed)
         p = RevisitedParams(vx_samples=5, vy_samples=4, vtheta_samples=5, min_vel_x=-0.3,
                             path_distance_bias=1.0, goal_distance_bias=1.0, occdist_scale=1.0,
                             meter_scoring=False, sim_time=float(rng.uniform(0.5, 1.2)),
-                            heading_scoring=seed % 4 == 3)  # fmt: skip
+                            heading_scoring=seed % 4 == 3 or seed % 5 == 4,
+                            heading_scoring_timestep=0.1)  # fmt: skip
+        if seed % 5 == 4:
+            # no goal distance anywhere: every rollout fails by its scored pose, or before it
+            goal_grid[:] = 1e9
         v = vel(*rng.uniform(-0.2, 0.2, 3))
         lim = tick_limits(p, v, 1.0, seed % 2 == 1, 0.05)
         smp = sample_velocities(lim, p)
@@ -220,7 +229,10 @@ def test_ties_that_cannot_win_are_skipped_and_the_choice_is_the_complete_searchs
         assert pruned.best == best
         assert not (full.status == SampleStatus.SKIPPED).any()
         if best < 0:
+            # nothing legal: every sample rolled out to its first illegal pose, as complete
             assert pruned.best_rollout is None
+            np.testing.assert_array_equal(pruned.status, full.status)
+            no_legal += 1
             continue
         assert pruned.best_cost == full.best_cost
         np.testing.assert_array_equal(pruned.terms[best], full.terms[best])
@@ -244,3 +256,4 @@ def test_ties_that_cannot_win_are_skipped_and_the_choice_is_the_complete_searchs
         displaced += int((tie & (index > best) & (low < low[best])).any())
     assert skipped_ties > 0
     assert displaced > 0
+    assert no_legal > 0

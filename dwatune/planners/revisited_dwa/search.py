@@ -89,6 +89,59 @@ def _step_kernel(
 
 
 @kernel
+def _least_costs_kernel(
+    m: RolloutMap, cfg: RolloutConfig, tab: HeadingTables, start: F64, vel: F64, samples: F64,
+    moving: NDArray[np.bool_], lo: int, low: F64, path_end: F64, goal_end: F64,
+) -> None:  # fmt: skip
+    """For the moving samples from ``lo`` on: the path and goal distances their cost takes, at
+    the pose ``_tp_end_terms_kernel`` takes them from (made as the rollout makes it), into
+    ``path_end`` and ``goal_end``, and the least cost a legal rollout can have (those with
+    occ_cost and heading_diff 0) into ``low``; ``low`` stays inf where that pose is off the map
+    or has no path (no rollout can be legal)."""
+    data, path_grid, goal_grid = m.data, m.path_grid, m.goal_grid
+    res, ox, oy = m.resolution, m.origin_x, m.origin_y
+    pair, steps, offset, scored = tab.pair, tab.steps, tab.offset, tab.scored
+    trig, lateral = tab.trig, tab.lateral
+    size_y, size_x = data.shape
+    impossible = cfg.impossible_cost
+    simple_attractor = cfg.simple_attractor
+    acc_x, acc_y = cfg.acc_x, cfg.acc_y
+    x0, y0, vx0, vy0 = start[0], start[1], vel[0], vel[1]
+    for i in range(lo, samples.shape[0]):
+        if not moving[i]:
+            continue
+        row = offset[pair[i]]
+        n = steps[i]
+        upto = n - 1 if simple_attractor else scored[pair[i]]
+        if upto < 0:
+            low[i] = _tp_cost_kernel(cfg, 0.0, 0.0, 0.0, 0.0)
+            continue
+        dt = cfg.sim_time / n
+        vx_s, vy_s = samples[i, 0], samples[i, 1]
+        x, y, vx, vy = x0, y0, vx0, vy0
+        for k in range(upto):
+            r = row + k
+            x, y, vx, vy = _step_kernel(
+                x, y, vx, vy, vx_s, vy_s, acc_x, acc_y, dt, trig[r, 0], trig[r, 1],
+                lateral[r, 0], lateral[r, 1],
+            )  # fmt: skip
+        cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
+        if cx < 0:
+            continue
+        if simple_attractor:
+            gdx = x - cfg.goal_x
+            gdy = y - cfg.goal_y
+            pe, ge = 0.0, gdx * gdx + gdy * gdy
+        else:
+            pe, ge = path_grid[cy, cx], goal_grid[cy, cx]
+            if impossible <= ge or impossible <= pe:
+                continue
+        path_end[i] = pe
+        goal_end[i] = ge
+        low[i] = _tp_cost_kernel(cfg, 0.0, pe, ge, 0.0)
+
+
+@kernel
 def _revisited_search_kernel(
     m: RolloutMap,
     cfg: RolloutConfig,
@@ -110,13 +163,14 @@ def _revisited_search_kernel(
     ``out.offsets[i]`` (all offsets 0 keep only the best, copied to ``out.best_traj``);
     ``out.terms`` rows get the raw cost terms of legal samples.
 
-    Without ``prune`` every moving sample is rolled out in order. With it, each one's least
-    possible cost is found first (the distances its cost takes, occ_cost and heading 0),
-    and the samples are rolled out from the lowest bound up until no sample left can beat the
-    best (a lower cost, or the same cost at a lower index, as the loop in order keeps the first
-    least cost): those are SKIPPED. A rollout stops, SKIPPED too, at the first pose where its
-    least possible cost so far (with the occ_cost of its poses so far) cannot beat the best so
-    far by that rule: it cannot change the decision. The best is the in-order loop's.
+    Without ``prune`` every moving sample is rolled out in order. With it, the samples are
+    rolled out in order up to the first legal one; then each later one's least possible cost
+    is found (:func:`_least_costs_kernel`) and they are rolled out from the lowest bound up
+    until no sample left can beat the best (a lower cost, or the same cost at a lower index,
+    as the loop in order keeps the first least cost): those are SKIPPED. A rollout stops,
+    SKIPPED too, at the first pose where its least possible cost so far (with the occ_cost of
+    its poses so far) cannot beat the best so far by that rule: it cannot change the decision.
+    The best is the in-order loop's.
 
     The loops are written out in this one function: numba counts a reference to every array
     passed to a call, which per pose would cost more than the pose.
@@ -127,7 +181,7 @@ def _revisited_search_kernel(
     path_grid, goal_grid = m.path_grid, m.goal_grid
     res, ox, oy = m.resolution, m.origin_x, m.origin_y
     keys, costs, used, count, cells = cache.keys, cache.costs, cache.used, cache.held, cache.cells
-    pair, steps, offset, scored = tab.pair, tab.steps, tab.offset, tab.scored
+    pair, steps, offset = tab.pair, tab.steps, tab.offset
     th_t, trig, lateral, update = tab.th, tab.trig, tab.lateral, tab.update
     size_y, size_x = data.shape
     shift = _block_shift_kernel(size_x, size_y, block_max)
@@ -163,59 +217,33 @@ def _revisited_search_kernel(
                 if moving[i]:
                     status[i] = st
             return -1, -1.0
-    if prune:
-        # the pose each sample's distances come from (``_tp_end_terms_kernel``)
-        for i in range(nsamp):
-            if not moving[i]:
-                continue
-            row = offset[pair[i]]
-            n = steps[i]
-            upto = n - 1 if simple_attractor else scored[pair[i]]
-            if upto < 0:
-                low[i] = _tp_cost_kernel(cfg, 0.0, 0.0, 0.0, 0.0)
-                continue
-            dt = cfg.sim_time / n
-            vx_s, vy_s = samples[i, 0], samples[i, 1]
-            x, y, vx, vy = x0, y0, vx0, vy0
-            for k in range(upto):
-                r = row + k
-                x, y, vx, vy = _step_kernel(
-                    x, y, vx, vy, vx_s, vy_s, acc_x, acc_y, dt, trig[r, 0], trig[r, 1],
-                    lateral[r, 0], lateral[r, 1],
-                )  # fmt: skip
-            cx, cy = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
-            if cx < 0:
-                continue
-            if simple_attractor:
-                gdx = x - cfg.goal_x
-                gdy = y - cfg.goal_y
-                pe, ge = 0.0, gdx * gdx + gdy * gdy
-            else:
-                pe, ge = path_grid[cy, cx], goal_grid[cy, cx]
-                if impossible <= ge or impossible <= pe:
-                    continue
-            path_end[i] = pe
-            goal_end[i] = ge
-            low[i] = _tp_cost_kernel(cfg, 0.0, pe, ge, 0.0)
-        order = _stable_argsort_kernel(low)  # ties keep the loop's order
-    else:
-        order = np.arange(nsamp)
+    # Until a legal sample is found the order does not matter, nor can anything be pruned: the
+    # samples are rolled out in loop order (so a tick where none is legal, an escape's worst
+    # case, finds no least costs). The samples left are then ranked by least possible cost.
+    order = np.arange(nsamp)
+    ranked = False
     best = -1
     best_cost = -1.0
-    for j in range(nsamp):
+    j = 0
+    while j < nsamp:
+        if prune and best >= 0 and not ranked:
+            _least_costs_kernel(m, cfg, tab, start, vel, samples, moving, j, low, path_end,
+                                goal_end)  # fmt: skip
+            order[j:] = j + _stable_argsort_kernel(low[j:])  # ties keep the loop's order
+            ranked = True
         i = order[j]
+        j += 1
         if not moving[i]:
             continue
         bound = math.inf
-        if prune:
+        if ranked:
             if low[i] == math.inf:
                 # no rollout left can be legal: they fail wherever they fail, unseen
                 break
-            if best >= 0:
-                if low[i] > best_cost or (low[i] == best_cost and i > best):
-                    break  # every later bound is at least this one
-                # an earlier sample wins a tie
-                bound = best_cost if i > best else np.nextafter(best_cost, math.inf)
+            if low[i] > best_cost or (low[i] == best_cost and i > best):
+                break  # every later bound is at least this one
+            # an earlier sample wins a tie
+            bound = best_cost if i > best else np.nextafter(best_cost, math.inf)
         # -- generateTrajectory of sample i (``_tp_check_kernel``), pose by pose --
         row = offset[pair[i]]
         n = steps[i]
