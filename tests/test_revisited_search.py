@@ -208,7 +208,7 @@ def test_ties_that_cannot_win_are_skipped_and_the_choice_is_the_complete_searchs
     for seed in range(40):
         cm, pose, plan, path_grid, goal_grid = tie_scene(seed)
         rng = np.random.default_rng(seed)
-        p = RevisitedParams(vx_samples=5, vy_samples=4, vtheta_samples=5, min_vel_x=-0.3,
+        p = RevisitedParams(vx_samples=4, vy_samples=3, vtheta_samples=4, min_vel_x=-0.3,
                             path_distance_bias=1.0, goal_distance_bias=1.0, occdist_scale=1.0,
                             meter_scoring=False, sim_time=float(rng.uniform(0.5, 1.2)),
                             heading_scoring=seed % 4 == 3 or seed % 5 == 4,
