@@ -393,9 +393,11 @@ def search(
     ``cfg`` is TrajectoryPlanner's rollout configuration (:mod:`dwatune.planners.trajectory.
     scene`); ``moving`` False marks the dead-band samples, never rolled out.
     ``threads`` > 1 splits the samples into chunks searched in parallel threads; the result does
-    not depend on it. Without ``keep_rollouts`` a sample whose least possible cost, before its
-    rollout or at any pose of it, cannot beat the best is SKIPPED (not rolled out further, no
-    terms); with it every sample is rolled out and costed.
+    not depend on it. Without ``keep_rollouts`` the samples up to the first legal one are
+    rolled out in order, and a later sample whose least possible cost, before its rollout or
+    at any pose of it, cannot beat the best is SKIPPED (not rolled out further, no terms); every
+    other sample has its exact status, cost and terms. With it every sample is rolled out and
+    costed.
     """
     smp = np.ascontiguousarray(samples, dtype=np.float64)
     mov = np.ascontiguousarray(moving, dtype=np.bool_)
