@@ -61,3 +61,38 @@ def test_distance_grid_is_scipys_exact_transform(seed, shape, density):
     else:
         want = distance_transform_edt(data != 254) * 0.05
         np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.kernels
+@settings(max_examples=80, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    shape=st.tuples(st.integers(1, 40), st.integers(1, 40)),
+    density=st.sampled_from([0.0, 0.002, 0.02, 0.2, 0.9, 1.0]),
+    calls=st.integers(1, 4),
+)
+def test_band_rows_match_the_whole_transform(seed, shape, density, calls):
+    """along() makes only the rows its points meet, kept across calls: every answer is the
+    reference's on scipy's whole transform, and metres afterwards is still the whole one."""
+    rng = np.random.default_rng(seed)
+    data = rng.choice(np.array([0, 100, 253, 255], np.uint8), shape)
+    data[rng.random(shape) < density] = 254
+    res, ox, oy = 0.05, -0.3, 0.1
+    d = ObstacleDistance(Costmap(data, res, ox, oy))
+    want_grid = (
+        distance_transform_edt(data != 254) * res if (data == 254).any() else np.full(shape, np.inf)
+    )
+    outline = outline_points(SQUARE, res / 4.0)
+    for _ in range(calls):
+        n = int(rng.integers(1, 10))
+        poses = np.column_stack(
+            [
+                rng.uniform(ox - 0.3, ox + shape[1] * res + 0.3, n),
+                rng.uniform(oy - 0.3, oy + shape[0] * res + 0.3, n),
+                rng.uniform(-4, 4, n),
+            ]
+        )
+        got = d.along(SQUARE, poses)
+        want = ref.along(want_grid, res, ox, oy, outline, poses)
+        assert got == want or (math.isnan(got) and math.isnan(want))
+    np.testing.assert_array_equal(d.metres, want_grid)

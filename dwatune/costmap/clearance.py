@@ -27,6 +27,7 @@ from dwatune.planners.shared.raster import _world_to_cell_kernel
 from dwatune.types import Costmap
 
 F64 = NDArray[np.float64]
+I64 = NDArray[np.int64]
 # footprint_cost's answers for an outline over an unknown (-2) or lethal (-1) cell; -3 (off the
 # map) rejects a trajectory too but is no collision
 _COLLIDES = (-2.0, -1.0)
@@ -56,15 +57,27 @@ def _outline(vertices: bytes, n: int, spacing: float) -> F64:
 class ObstacleDistance:
     """The distance (m) from every cell of one costmap to its nearest lethal cell.
 
-    Computed once per costmap (an exact Euclidean distance transform: the same values as scipy's
-    ``distance_transform_edt``, which the tests compare it with) and looked up for every
-    trajectory planned on it. With no lethal cell every distance is +inf.
+    An exact Euclidean distance transform (the same values as scipy's
+    ``distance_transform_edt``, which the tests compare it with), looked up for every
+    trajectory planned on the costmap. :meth:`along` computes only the rows of the transform
+    its points fall on (a tick's trajectories cover a band of the costmap), each row once per
+    costmap; :attr:`metres` is the whole grid. With no lethal cell every distance is +inf.
     """
 
     def __init__(self, costmap: Costmap) -> None:
         self.costmap = costmap
-        self.metres: F64 = np.empty(costmap.data.shape)
-        _distance_kernel(costmap.data, costmap.resolution, self.metres)
+        self._metres: F64 | None = None
+        self._lethal: tuple[I64, I64] | None = None
+        self._rows: F64 = np.empty(costmap.data.shape)
+        self._done: NDArray[np.bool_] = np.zeros(costmap.data.shape[0], dtype=np.bool_)
+
+    @property
+    def metres(self) -> F64:
+        """The distance of every cell (the whole transform, computed on first use)."""
+        if self._metres is None:
+            self._metres = np.empty(self.costmap.data.shape)
+            _distance_kernel(self.costmap.data, self.costmap.resolution, self._metres)
+        return self._metres
 
     def along(self, footprint: Footprint, poses: F64) -> float:
         """Return the clearance of ``footprint`` over ``poses`` (T, 3); +inf with no lethal
@@ -75,20 +88,32 @@ class ObstacleDistance:
         if p.ndim != 2 or p.shape[1] != 3:
             msg = f"poses must be (T, 3), got {p.shape}"
             raise ValueError(msg)
+        if self._metres is None and self._lethal is None:
+            cells = np.flatnonzero(cm.data == 254)
+            if cells.shape[0] == 0:
+                self._metres = np.full(cm.data.shape, np.inf)
+            else:
+                self._lethal = _by_column_kernel(cells, cm.data.shape[1])
+        if self._metres is not None:
+            return float(
+                _clearance_kernel(self._metres, cm.resolution, cm.origin_x, cm.origin_y, pts, p)
+            )
+        assert self._lethal is not None
+        starts, rows = self._lethal
         return float(
-            _clearance_kernel(self.metres, cm.resolution, cm.origin_x, cm.origin_y, pts, p)
-        )
+            _band_clearance_kernel(
+                starts, rows, cm.resolution, cm.origin_x, cm.origin_y, pts, p, self._done,
+                self._rows,
+            )
+        )  # fmt: skip
 
 
 @kernel
-def _distance_kernel(data: NDArray[np.uint8], res: float, out: F64) -> None:
-    """``out`` = ``res`` x the Euclidean distance (cells) from each cell to the nearest lethal
-    one, +inf if there is none: Felzenszwalb and Huttenlocher's two passes, exact, whose squared
-    distances are integers, so the square root is the one scipy's transform takes."""
+def _column_kernel(data: NDArray[np.uint8], column: I64) -> bool:
+    """``column`` = each cell's distance (cells) to the nearest lethal cell of its column,
+    ``size_x + size_y + 1`` where the column has none; whether any cell is lethal."""
     size_y, size_x = data.shape
     far = size_x + size_y + 1  # farther than any cell: "no lethal cell in this column"
-    # per column, the distance to the nearest lethal cell above or below (row by row, in order)
-    column = np.empty((size_y, size_x), dtype=np.int64)
     seen = np.full(size_x, -far, dtype=np.int64)
     lethal = False
     for y in range(size_y):
@@ -104,39 +129,124 @@ def _distance_kernel(data: NDArray[np.uint8], res: float, out: F64) -> None:
                 seen[x] = y
             if seen[x] >= 0 and seen[x] - y < column[y, x]:
                 column[y, x] = seen[x] - y
-    if not lethal:
-        out[:] = np.inf
-        return
-    # per row, the lower envelope of the parabolas (x - q)^2 + g(q)^2 over columns q with g < far
+    return lethal
+
+
+@kernel
+def _envelope_kernel(g: I64, far: int, y: int, res: float, out: F64) -> None:
+    """``out[y]`` = ``res`` x the distance (cells) from each cell of row ``y`` to the nearest
+    lethal cell, from ``g`` (each cell's distance to the nearest lethal cell of its column,
+    ``far`` for none): the lower envelope of the parabolas ``(x - q)^2 + g(q)^2``. The squared
+    distances are integers, so the square root is the one scipy's transform takes."""
+    size_x = g.shape[0]
     where = np.empty(size_x, dtype=np.int64)
     start = np.empty(size_x + 1, dtype=np.float64)
     height = np.empty(size_x, dtype=np.float64)
+    k = -1
+    s = -np.inf
+    for q in range(size_x):
+        gq = g[q]
+        if gq >= far:
+            continue
+        fq = float(gq * gq + q * q)
+        while k >= 0:
+            p = where[k]
+            s = (fq - height[k]) / (2.0 * (q - p))
+            if s > start[k]:
+                break
+            k -= 1
+        k += 1
+        where[k] = q
+        height[k] = fq
+        start[k] = -np.inf if k == 0 else s
+        start[k + 1] = np.inf
+    j = 0
+    for x in range(size_x):
+        while start[j + 1] < x:
+            j += 1
+        p = where[j]
+        d = x - p
+        out[y, x] = res * math.sqrt(height[j] - p * p + d * d)
+
+
+@kernel
+def _distance_kernel(data: NDArray[np.uint8], res: float, out: F64) -> None:
+    """``out`` = ``res`` x the Euclidean distance (cells) from each cell to the nearest lethal
+    one, +inf if there is none: Felzenszwalb and Huttenlocher's two passes, exact (the column
+    pass, then the lower envelope of every row)."""
+    size_y, size_x = data.shape
+    column = np.empty(data.shape, dtype=np.int64)
+    if not _column_kernel(data, column):
+        out[:] = np.inf
+        return
     for y in range(size_y):
-        k = -1
-        s = -np.inf
-        for q in range(size_x):
-            g = column[y, q]
-            if g >= far:
+        _envelope_kernel(column[y], size_x + size_y + 1, y, res, out)
+
+
+@kernel
+def _by_column_kernel(cells: I64, size_x: int) -> tuple[I64, I64]:
+    """The lethal cells (flat indices, in increasing order) grouped by column: column ``x``'s
+    rows, increasing, are ``rows[starts[x]:starts[x + 1]]``."""
+    starts = np.zeros(size_x + 1, dtype=np.int64)
+    for c in cells:
+        starts[c % size_x + 1] += 1
+    for x in range(size_x):
+        starts[x + 1] += starts[x]
+    fill = starts[:-1].copy()
+    rows = np.empty(cells.shape[0], dtype=np.int64)
+    for c in cells:
+        x = c % size_x
+        rows[fill[x]] = c // size_x
+        fill[x] += 1
+    return starts, rows
+
+
+@kernel
+def _row_kernel(starts: I64, rows: I64, size_y: int, y: int, res: float, g: I64, out: F64) -> None:
+    """``out[y]``, the transform's row ``y``, from the lethal rows of each column (``g`` is
+    scratch of ``size_x``)."""
+    size_x = starts.shape[0] - 1
+    far = size_x + size_y + 1
+    for x in range(size_x):
+        best = far
+        for i in range(starts[x], starts[x + 1]):
+            d = rows[i] - y
+            if d >= 0:
+                best = min(best, d)
+                break  # the rows are increasing: the later ones are farther
+            best = -d
+        g[x] = best
+    _envelope_kernel(g, far, y, res, out)
+
+
+@kernel
+def _band_clearance_kernel(
+    starts: I64, rows: I64, res: float, ox: float, oy: float, pts: F64, poses: F64,
+    done: NDArray[np.bool_], out: F64,
+) -> float:  # fmt: skip
+    """:func:`_clearance_kernel` on the rows of the transform the points fall on, each made
+    by :func:`_row_kernel` into ``out`` when first met (``done`` marks the rows made)."""
+    size_y, size_x = out.shape
+    g = np.empty(size_x, dtype=np.int64)
+    best = np.inf
+    seen = False
+    for k in range(poses.shape[0]):
+        c = np.cos(poses[k, 2])
+        s = np.sin(poses[k, 2])
+        for i in range(pts.shape[0]):
+            x = poses[k, 0] + c * pts[i, 0] - s * pts[i, 1]
+            y = poses[k, 1] + s * pts[i, 0] + c * pts[i, 1]
+            mx, my = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
+            if mx < 0:
                 continue
-            fq = float(g * g + q * q)
-            while k >= 0:
-                p = where[k]
-                s = (fq - height[k]) / (2.0 * (q - p))
-                if s > start[k]:
-                    break
-                k -= 1
-            k += 1
-            where[k] = q
-            height[k] = fq
-            start[k] = -np.inf if k == 0 else s
-            start[k + 1] = np.inf
-        j = 0
-        for x in range(size_x):
-            while start[j + 1] < x:
-                j += 1
-            p = where[j]
-            d = x - p
-            out[y, x] = res * math.sqrt(height[j] - p * p + d * d)
+            seen = True
+            if not done[my]:
+                _row_kernel(starts, rows, size_y, my, res, g, out)
+                done[my] = True
+            value = out[my, mx]
+            if value < best:
+                best = value
+    return best if seen else np.nan
 
 
 @kernel
