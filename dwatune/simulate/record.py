@@ -10,11 +10,12 @@ command sent to the base on ``/cmd_vel`` at each tick; and once, at the start, `
 
 :class:`Published` keeps each message as :mod:`dwatune.recording` reads it back: scan
 geometry as float32, every yaw through its quaternion, scan origins and plans moved into
-``odom`` by a :class:`~dwatune.recording.tf.TfBuffer` over the transforms published so far
-(lookups fall on published stamps, so only the last two transforms of an edge matter). Its
-:meth:`Published.frame` is a tick's :class:`~dwatune.types.Frame`, made from those, so a replay
-of the run's recording plans on the same frames, bit for bit, and a planner's commands in the
-replay are the simulation's.
+``odom`` by the transforms published so far, looked up as a
+:class:`~dwatune.recording.tf.TfBuffer` over them does (lookups fall on published stamps, so
+only the last two transforms of an edge matter): the same arithmetic on one time, in floats
+(the tests compare the two on many inputs). Its :meth:`Published.frame` is a tick's
+:class:`~dwatune.types.Frame`, made from those, so a replay of the run's recording plans on the
+same frames, bit for bit, and a planner's commands in the replay are the simulation's.
 
 With a :class:`~dwatune.recording.writer.RecordingWriter` every message is also written
 (receive time = header stamp), with dwatune's decision topics at each planned tick:
@@ -26,6 +27,7 @@ rollout, when the planner has one).
 from __future__ import annotations
 
 import math
+from bisect import bisect_left
 from pathlib import Path
 
 import numpy as np
@@ -67,6 +69,15 @@ def decoded_yaw(yaw: ArrayLike) -> F64:
     """``yaw`` after the writer's quaternion (``sin``, ``cos`` of the half angle, as it
     computes them) and the reader's :func:`~dwatune.geometry.yaw_from_quaternion`."""
     y = np.asarray(yaw, dtype=np.float64).reshape(-1)
+    if y.shape[0] > 1:
+        # A plan's yaws repeat (navfn's are 0 but the goal's): each distinct one once, told
+        # apart by its bits so that -0.0 stays -0.0.
+        bits, where = np.unique(y.view(np.int64), return_inverse=True)
+        return _decoded_each(bits.view(np.float64))[where.reshape(-1)]
+    return _decoded_each(y)
+
+
+def _decoded_each(y: F64) -> F64:
     z = np.array([math.sin(v / 2.0) for v in y.tolist()])
     w = np.array([math.cos(v / 2.0) for v in y.tolist()])
     return np.asarray(yaw_from_quaternion(0.0, 0.0, z, w))
@@ -77,6 +88,54 @@ def decoded_poses(poses: ArrayLike) -> F64:
     p = np.array(poses, dtype=np.float64).reshape(-1, 3)
     p[:, 2] = decoded_yaw(p[:, 2])
     return p
+
+
+Pose = tuple[float, float, float]
+_ZERO: Pose = (0.0, 0.0, 0.0)
+_TOLERANCE_NS = 200_000_000  # TfBuffer's default
+
+
+def _decoded(pose: ArrayLike) -> Pose:
+    """One pose as :func:`decoded_poses` gives it back."""
+    x, y, yaw = np.asarray(pose, dtype=np.float64).tolist()
+    z, w = math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+    return x, y, float(np.arctan2(2.0 * (w * z + 0.0 * 0.0), 1.0 - 2.0 * (0.0 * 0.0 + z * z)))
+
+
+def _wrap(a: float) -> float:
+    """:func:`~dwatune.geometry.wrap_angle` of one float (the same IEEE operations)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _compose(a: Pose, b: Pose) -> Pose:
+    """:func:`~dwatune.geometry.compose` of one pose by one, as on (1, 3) arrays."""
+    c, s = float(np.cos(a[2])), float(np.sin(a[2]))
+    return a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], _wrap(a[2] + b[2])
+
+
+def _inverse(a: Pose) -> Pose:
+    """:func:`~dwatune.geometry.inverse` of one pose, as on a (1, 3) array."""
+    c, s = float(np.cos(a[2])), float(np.sin(a[2]))
+    return -(c * a[0] + s * a[1]), s * a[0] - c * a[1], _wrap(-a[2])
+
+
+def _edge_at(entries: list[tuple[int, Pose]], t_ns: int) -> Pose | None:
+    """:meth:`~dwatune.recording.tf.Edge.at_many` of a dynamic edge at one time (None where it
+    is not known)."""
+    times = [t for t, _ in entries]
+    last = len(times) - 1
+    if not times[0] - _TOLERANCE_NS <= t_ns <= times[last] + _TOLERANCE_NS:
+        return None
+    hi = min(max(bisect_left(times, t_ns), 0), last)
+    lo = min(max(hi - 1, 0), last)
+    span = float(times[hi] - times[lo])
+    ratio = min(max((t_ns - times[lo]) / span if span > 0 else 0.0, 0.0), 1.0)
+    a, b = entries[lo][1], entries[hi][1]
+    return (
+        a[0] + ratio * (b[0] - a[0]),
+        a[1] + ratio * (b[1] - a[1]),
+        _wrap(a[2] + ratio * _wrap(b[2] - a[2])),
+    )
 
 
 def _f32(value: float) -> float:
@@ -92,8 +151,8 @@ class Published:
     def __init__(self, laser: LaserSpec, writer: RecordingWriter | None = None) -> None:
         self.laser = laser
         self.writer = writer
-        self._mount = decoded_poses(laser.pose)[0]
-        self._dynamic: dict[str, tuple[str, list[tuple[int, F64]]]] = {
+        self._mount = _decoded(laser.pose)
+        self._dynamic: dict[str, tuple[str, list[tuple[int, Pose]]]] = {
             BASE: (ODOM, []),
             ODOM: (MAP, []),
         }
@@ -102,6 +161,10 @@ class Published:
         self.twist = np.zeros(3)
         self.scan: Scan | None = None
         self.plan: tuple[int, F64] | None = None  # stamp, poses in map
+        self._scan_geometry = (
+            _f32(laser.angle_min), _f32(laser.angle_increment), _f32(laser.range_min),
+            _f32(laser.range_max),
+        )  # fmt: skip
 
     def start(self, t_ns: int, world: OccupancyMap, goal: ArrayLike) -> None:
         """The latched messages: the laser's mount, the map and the goal (written only)."""
@@ -115,9 +178,9 @@ class Published:
         )  # fmt: skip
         w.pose_stamped(GOAL_TOPIC, t_ns, stamp_ns=t_ns, frame_id=MAP, pose=goal)
 
-    def _transform(self, child: str, t_ns: int, pose: F64) -> None:
+    def _transform(self, child: str, t_ns: int, pose: F64, decoded: Pose) -> None:
         parent, entries = self._dynamic[child]
-        entries.append((t_ns, decoded_poses(pose)[0]))
+        entries.append((t_ns, decoded))
         del entries[:-2]
         if self.writer is not None:
             self.writer.tf("/tf", t_ns, [(t_ns, parent, child, pose)])
@@ -126,24 +189,50 @@ class Published:
         """``/odom`` (pose in odom, twist in base_link) and ``odom -> base_link`` at ``t_ns``."""
         p = np.asarray(pose, dtype=np.float64)
         v = np.asarray(twist, dtype=np.float64)
-        self.odom_ns, self.odom_pose, self.twist = t_ns, decoded_poses(p)[0], v.copy()
+        decoded = _decoded(p)
+        self.odom_ns, self.odom_pose, self.twist = t_ns, np.array(decoded), v.copy()
         if self.writer is not None:
             self.writer.odometry(
                 "/odom", t_ns, stamp_ns=t_ns, frame_id=ODOM, child_frame_id=BASE, pose=p, twist=v
             )
-        self._transform(BASE, t_ns, p)
+        self._transform(BASE, t_ns, p, decoded)
 
     def map_to_odom(self, t_ns: int, pose: ArrayLike) -> None:
         """``map -> odom`` (the localisation's correction) at ``t_ns``."""
-        self._transform(ODOM, t_ns, np.asarray(pose, dtype=np.float64))
+        p = np.asarray(pose, dtype=np.float64)
+        self._transform(ODOM, t_ns, p, _decoded(p))
 
-    def _tf(self) -> TfBuffer:
-        edges = [Edge(BASE, self.laser.frame_id, True, np.zeros(1, np.int64), self._mount[None])]
+    def tf(self) -> TfBuffer:
+        """The transforms kept so far as a tf buffer (what :meth:`lookup` answers from)."""
+        mount = np.array([self._mount])
+        edges = [Edge(BASE, self.laser.frame_id, True, np.zeros(1, np.int64), mount)]
         for child, (parent, entries) in self._dynamic.items():
             if entries:
                 times = np.array([t for t, _ in entries], dtype=np.int64)
-                edges.append(Edge(parent, child, False, times, np.stack([p for _, p in entries])))
+                edges.append(Edge(parent, child, False, times, np.array([p for _, p in entries])))
         return TfBuffer(edges)
+
+    def lookup(self, source: str, t_ns: int) -> F64:
+        """``tf().lookup(ODOM, source, t_ns)`` for the two lookups a frame needs, ``source``
+        the laser's frame or MAP, walked edge by edge as the buffer walks them.
+
+        Raises:
+            TransformError: A transform is not known near ``t_ns`` (the buffer's error).
+        """
+        if source == MAP:  # map's chain to itself, then odom's up to map
+            step = self._known(ODOM, t_ns)
+            in_source, in_target = _ZERO, _ZERO if step is None else _compose(step, _ZERO)
+        else:  # the laser's chain up to odom, then odom's to itself
+            step = self._known(BASE, t_ns)
+            in_source = _ZERO if step is None else _compose(step, _compose(self._mount, _ZERO))
+            in_target = _ZERO
+        if step is None:
+            return self.tf().lookup(ODOM, source, t_ns)
+        return np.array(_compose(_inverse(in_target), in_source))
+
+    def _known(self, child: str, t_ns: int) -> Pose | None:
+        entries = self._dynamic[child][1]
+        return _edge_at(entries, t_ns) if entries else None
 
     def scan_ranges(self, t_ns: int, ranges: ArrayLike) -> None:
         """``/scan`` at ``t_ns`` (after the odometry of that instant): float32 ranges, +inf
@@ -156,11 +245,11 @@ class Published:
                 angle_min=laser.angle_min, angle_increment=laser.angle_increment,
                 range_min=laser.range_min, range_max=laser.range_max, ranges=beams,
             )  # fmt: skip
-        origin = self._tf().lookup(ODOM, laser.frame_id, t_ns)
+        origin = self.lookup(laser.frame_id, t_ns)
+        a_min, a_inc, r_min, r_max = self._scan_geometry
         self.scan = Scan(
-            SCAN_TOPIC, laser.frame_id, t_ns, origin, _f32(laser.angle_min),
-            _f32(laser.angle_increment), _f32(laser.range_min), _f32(laser.range_max), beams,
-        )  # fmt: skip
+            SCAN_TOPIC, laser.frame_id, t_ns, origin, a_min, a_inc, r_min, r_max, beams
+        )
 
     def global_plan(self, t_ns: int, poses: ArrayLike) -> None:
         """``/plan`` (poses in map) at ``t_ns``."""
@@ -198,7 +287,7 @@ class Published:
             msg = "a frame needs odometry and a plan published first"
             raise RuntimeError(msg)
         stamp, poses = self.plan
-        plan = Path2D(compose(self._tf().lookup(ODOM, MAP, t_ns), poses), MAP, stamp)
+        plan = Path2D(compose(self.lookup(MAP, t_ns), poses), MAP, stamp)
         scans = () if self.scan is None else (self.scan,)
         return Frame(
             index, t_ns, self.odom_pose.copy(), self.twist.copy(), scans, plan, None, None,
