@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dwatune.costmap.grid import UNBOUNDED, _line_kernel, fill_polygon, shift_window, world_to_map
-from dwatune.costmap.obstacle import ObstacleLayer, scan_cloud
+from dwatune.costmap.obstacle import ObstacleLayer, _max_into_kernel, scan_cloud
 from dwatune.costmap.params import CostmapParams
 from dwatune.footprint import Footprint
 from dwatune.types import Scan
@@ -161,6 +161,21 @@ def test_update_with_max_skips_unknown() -> None:
     master = np.pad(master, ((0, 0), (0, 76)))
     layer.update_costs(master, 0, 0, 80, 1)
     assert master[0, :4].tolist() == [7, 0, 120, 254]
+
+
+@pytest.mark.kernels
+@settings(max_examples=100, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), box=st.tuples(*[st.integers(0, 12)] * 4))
+def test_update_with_max_matches_reference(seed, box) -> None:
+    rng = np.random.default_rng(seed)
+    values = np.array([0, 1, 100, 252, 253, 254, 255], np.uint8)
+    layer, master = rng.choice(values, (2, 12, 10))
+    x0, xn = sorted((min(box[0], 10), min(box[1], 10)))
+    y0, yn = sorted(box[2:])
+    want = master.copy()
+    ref.update_with_max(layer, want, x0, y0, xn, yn)
+    _max_into_kernel(layer, master, x0, y0, xn, yn)
+    np.testing.assert_array_equal(master, want)
 
 
 @pytest.mark.kernels

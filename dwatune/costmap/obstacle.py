@@ -256,7 +256,16 @@ class ObstacleLayer:
         """Clear the footprint in the layer, then max it into ``master`` over the box."""
         if self._polygon is not None:
             fill_polygon(self.grid, self.origin, self.params.resolution, self._polygon, 0)
-        layer = self.grid[y0:yn, x0:xn]
-        target = master[y0:yn, x0:xn]
-        take = (layer != 255) & ((target == 255) | (target < layer))
-        target[take] = layer[take]
+        _max_into_kernel(self.grid, master, x0, y0, xn, yn)
+
+
+@kernel
+def _max_into_kernel(layer: U8, master: U8, x0: int, y0: int, xn: int, yn: int) -> None:
+    """``updateWithMax`` over the box ``[x0, xn) x [y0, yn)``: a layer cell that is not unknown
+    replaces a master cell that is unknown or lower."""
+    for y in range(y0, yn):
+        for x in range(x0, xn):
+            value = layer[y, x]
+            old = master[y, x]
+            if value != 255 and (old == 255 or old < value):
+                master[y, x] = value

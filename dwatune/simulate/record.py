@@ -161,6 +161,7 @@ class Published:
         self.twist = np.zeros(3)
         self.scan: Scan | None = None
         self.plan: tuple[int, F64] | None = None  # stamp, poses in map
+        self._decoded_plan: tuple[tuple[tuple[int, ...], bytes], F64] | None = None
         self._scan_geometry = (
             _f32(laser.angle_min), _f32(laser.angle_increment), _f32(laser.range_min),
             _f32(laser.range_max),
@@ -256,7 +257,13 @@ class Published:
         p = np.asarray(poses, dtype=np.float64)
         if self.writer is not None:
             self.writer.path(PLAN_TOPIC, t_ns, stamp_ns=t_ns, frame_id=MAP, poses=p)
-        self.plan = (t_ns, decoded_poses(p))
+        # A replan from the same cells is the same plan: decoded once (bits compared).
+        key = (p.shape, p.tobytes())
+        if self._decoded_plan is None or self._decoded_plan[0] != key:
+            decoded = decoded_poses(p)
+            decoded.setflags(write=False)
+            self._decoded_plan = (key, decoded)
+        self.plan = (t_ns, self._decoded_plan[1])
 
     def command(self, t_ns: int, twist: ArrayLike) -> None:
         """``/cmd_vel``: what the base was sent at ``t_ns`` (written only)."""

@@ -322,3 +322,13 @@ class LocalCostmap:
                 (x0, y0, xn, yn),
             )  # fmt: skip
         return Costmap(self.master.copy(), res, ox, oy)
+
+
+def update_with_max(layer, master, x0, y0, xn, yn):
+    """``updateWithMax`` cell by cell: a layer cell that is not unknown (255) replaces a master
+    cell that is unknown or lower, inside ``[x0, xn) x [y0, yn)``."""
+    for y in range(y0, yn):
+        for x in range(x0, xn):
+            value, old = int(layer[y, x]), int(master[y, x])
+            if value != 255 and (old == 255 or old < value):
+                master[y, x] = value
