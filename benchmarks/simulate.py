@@ -9,11 +9,18 @@ with the benchmark's ``move_base_params.yaml`` (navfn replanned at 20 Hz) and wi
 default ``planner_frequency`` of 0 (a plan at the start and on failures). The first run of
 each is a warm-up that compiles the kernels. The aim: at least 50 times real time on one
 core. Rates are given per wall second and per CPU second of the process (a loaded machine
-stretches the first); the non-planner rate leaves the local planner's time out of the count
-(the planners have benchmarks of their own). First, navfn alone: one plan from the world's
-start to its goal (median, p90 and worst of ``--plans``) against the plain reference of its
-potential (tests/reference/simulate.py), and one scan of the Jackal's laser from the start
-(the jump caster against the cell-by-cell cast_grid). Run::
+stretches the first), as median, p10 (the p90 of the time) and worst over the repeats; the
+non-planner rate leaves the local planner's time out of the count (the planners have
+benchmarks of their own). The time shares are the median run's: scan casting, local costmap,
+local planning, navfn, the ticks' frames from the published messages, the engine's row (its
+obstacle distances and rollout check) and the rest (the supervisor, the base's integration,
+the messages, the trace). First, the parts against their plain baselines in this process:
+navfn alone, one plan from the world's start to its goal (median, p90 and worst of
+``--plans``) against the plain reference of its potential (tests/reference/simulate.py); one
+scan of the Jackal's laser from the start (the jump caster against the cell-by-cell
+cast_grid); a tick's clearance figures on the local costmap at the start (the band of rows
+the engine makes against the whole distance transform); and a tick's two tf lookups (walked
+on floats against a TfBuffer over the same transforms). Run::
 
     .venv/bin/python benchmarks/simulate.py [--world 0] [--seconds 20] [--repeat 3]
 """
@@ -24,7 +31,9 @@ import argparse
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -32,17 +41,21 @@ import yaml
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parent)]
 
+from dwatune.costmap import LocalCostmap  # noqa: E402
+from dwatune.costmap.clearance import ObstacleDistance, constant_velocity_rollout  # noqa: E402
 from dwatune.planners.base import load_planner  # noqa: E402
-from dwatune.profiles import resolve_profile  # noqa: E402
+from dwatune.profiles import Profile, resolve_profile  # noqa: E402
 from dwatune.simulate.config import LaserSpec  # noqa: E402
 from dwatune.simulate.navfn import make_plan, navfn_costs  # noqa: E402
 from dwatune.simulate.raycast import GridCaster, cast_grid  # noqa: E402
-from dwatune.simulate.run import global_costmap, run_simulation  # noqa: E402
+from dwatune.simulate.record import MAP, Published  # noqa: E402
+from dwatune.simulate.robot import Base, BaseSpec  # noqa: E402
+from dwatune.simulate.run import cast_scan, global_costmap, run_simulation  # noqa: E402
 from dwatune.simulate.world import OccupancyMap, load_map  # noqa: E402
 from tests.reference import simulate as ref  # noqa: E402
 
 BARN = Path("/work/shared/benchmarks/barn")
-PARTS = ("scan", "costmap", "planning", "global_planner")
+PARTS = ("scan", "costmap", "planning", "global_planner", "frame", "row")
 
 
 def main() -> None:
@@ -66,12 +79,15 @@ def main() -> None:
     }
     navfn_figures(world, sc, [*common, jackal], args.plans)
     scan_figures(world, sc, args.plans)
-    print(f"{sc['name']}, {args.planner}, {args.seconds:g} simulated s, best of {args.repeat}")
+    prof = resolve_profile(load_planner("dwa").Params, [*common, jackal], [])
+    distance_figures(world, sc, prof, args.plans)
+    tf_figures(args.plans)
+    print(f"{sc['name']}, {args.planner}, {args.seconds:g} simulated s, {args.repeat} runs")
     sets = (
         ["DWAPlannerROS.max_vel_y=0", "DWAPlannerROS.min_vel_y=0"] if args.planner == "dwa" else []
     )
     for label, files in setups.items():
-        rates, cpu_rates, rest_rates, shares, rest_ms = [], [], [], [], []
+        rates, cpu_rates, rest_rates, shares = [], [], [], []
         for i in range(args.repeat + 1):
             c0 = time.process_time()
             result = run_simulation(
@@ -87,28 +103,110 @@ def main() -> None:
             share = {p: t[p] / t["total"] for p in PARTS}
             shares.append(share)
             # The planner's share of the wall time, taken out of the CPU time.
-            rest_cpu = cpu * (1.0 - share["planning"])
-            rest_rates.append(sim / rest_cpu)
-            rest_ms.append(1e3 * rest_cpu / sim)
+            rest_rates.append(sim / (cpu * (1.0 - share["planning"])))
         o = result.outcome
-        best = max(cpu_rates)
-        k = cpu_rates.index(best)
         print(f"\n{label}: {o.status} at {o.time_s:.2f} s, {o.path_length_m:.2f} m ({o.reason})")
+        print(f"  simulated s per wall s: {_spread(rates)}")
+        print(f"  simulated s per CPU s: {_spread(cpu_rates)}; target 50")
+        ms = sorted(1e3 / r for r in rest_rates)
         print(
-            f"  simulated s per wall s: best {max(rates):.1f},"
-            f" median {statistics.median(rates):.1f}"
+            f"  without the local planner: {_spread(rest_rates)} x real time, "
+            f"{statistics.median(ms):.1f} ms CPU per simulated s (median)"
         )
-        print(
-            f"  simulated s per CPU s: best {best:.1f}, median {statistics.median(cpu_rates):.1f},"
-        )
-        print(f"  worst {min(cpu_rates):.1f}; target 50")
-        print(
-            f"  without the local planner: {min(rest_ms):.1f} ms CPU per simulated s, "
-            f"{max(rest_rates):.1f} x real time (median {statistics.median(rest_rates):.1f})"
-        )
+        k = cpu_rates.index(sorted(cpu_rates)[len(cpu_rates) // 2])
         parts = ", ".join(f"{p} {100 * shares[k][p]:.0f}%" for p in PARTS)
         rest = 100 * (1.0 - sum(shares[k].values()))
-        print(f"  time shares (best run): {parts}, the rest {rest:.0f}%")
+        print(f"  time shares (median run): {parts}, the rest {rest:.0f}%")
+
+
+def _spread(rates: list[float]) -> str:
+    """Median, p10 and worst of ``rates`` (the p90 and worst of the time they stand for)."""
+    r = sorted(rates)
+    return (
+        f"median {statistics.median(r):.1f}, p10 {r[int(0.1 * (len(r) - 1))]:.1f}, worst {r[0]:.1f}"
+    )
+
+
+def _times_ms(call: Callable[[], object], n: int) -> list[float]:
+    """``n`` wall times (ms) of ``call`` after one warm-up, sorted."""
+    call()
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        call()
+        times.append(1e3 * (time.perf_counter() - t0))
+    return sorted(times)
+
+
+def _figures(name: str, times: list[float]) -> str:
+    p90 = times[int(0.9 * (len(times) - 1))]
+    return (
+        f"{name} (ms): median {statistics.median(times):.3f}, p90 {p90:.3f}, worst {times[-1]:.3f}"
+    )
+
+
+def distance_figures(
+    world: OccupancyMap, sc: dict[str, list[float]], prof: Profile[Any], n: int
+) -> None:
+    """Print a tick's clearance figures (a 1.7 s rollout at 0.5 m/s and the pose) on the local
+    costmap made from one scan at the world's start: the band of rows against the whole
+    distance transform."""
+    start = np.asarray(sc["start"], dtype=np.float64)
+    base = Base(BaseSpec(), start, np.random.default_rng(0))
+    laser = LaserSpec(beams=720, range_max=30.0)
+    pub = Published(laser)
+    pub.odometry(0, start, np.zeros(3))
+    pub.scan_ranges(0, cast_scan(world, laser, base))
+    assert pub.scan is not None
+    costmap = LocalCostmap(prof.costmap, prof.footprint).update(start, [pub.scan], 0)
+    rollout = constant_velocity_rollout(start, np.array([0.5, 0.0, 0.3]), 1.7, 0.05)
+    fp = prof.footprint
+
+    def band() -> None:
+        d = ObstacleDistance(costmap)
+        d.along(fp, rollout)
+        d.along(fp, start[None, :])
+
+    def whole() -> None:
+        d = ObstacleDistance(costmap)
+        d.metres  # noqa: B018 (the whole transform first, as before)
+        d.along(fp, rollout)
+        d.along(fp, start[None, :])
+
+    shape = costmap.data.shape
+    figures = {}
+    for name, call in (("band of rows", band), ("whole transform", whole)):
+        times = _times_ms(call, n)
+        figures[name] = statistics.median(times)
+        print(f"clearance on {shape[1]} x {shape[0]} cells, " + _figures(name, times))
+    ratio = figures["whole transform"] / figures["band of rows"]
+    print(f"  the band takes 1/{ratio:.1f} of the whole transform's time\n")
+
+
+def tf_figures(n: int) -> None:
+    """Print a tick's two lookups (the laser and the map in odom) from the published
+    transforms: walked on floats against a TfBuffer built over them (as before)."""
+    pub = Published(LaserSpec(pose=(0.1, 0.0, 0.2)))
+    for k in range(3):
+        t = 1_000_000_000 + k * 50_000_000
+        pub.odometry(t, np.array([0.01 * k, 0.002 * k, 0.03 * k]), np.zeros(3))
+        pub.map_to_odom(t, np.array([1.0, 2.0, 0.5 + 1e-9 * k]))
+
+    def walked() -> None:
+        pub.lookup(pub.laser.frame_id, t)
+        pub.lookup(MAP, t)
+
+    def buffer() -> None:
+        tf = pub.tf()
+        tf.lookup("odom", pub.laser.frame_id, t)
+        pub.tf().lookup("odom", MAP, t)
+
+    figures = {}
+    for name, call in (("walked", walked), ("TfBuffer", buffer)):
+        times = _times_ms(call, n)
+        figures[name] = statistics.median(times)
+        print("two tf lookups, " + _figures(name, times))
+    print(f"  walking takes 1/{figures['TfBuffer'] / figures['walked']:.1f} of the buffer's time\n")
 
 
 def scan_figures(world: OccupancyMap, sc: dict[str, list[float]], n: int) -> None:

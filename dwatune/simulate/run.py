@@ -90,7 +90,9 @@ class Trace:
 class SimulationResult:
     """A finished run: its outcome, the per-tick trace, the first global plan (map), the wall
     seconds spent in each part (``scan``, ``costmap``, ``planning``, ``global_planner``,
-    ``total``) and the engine's row of every planned tick (the replay's columns)."""
+    ``frame``: the ticks' frames from the messages, ``row``: the engine's row of a tick, its
+    obstacle distances and rollout check; ``total``) and the engine's row of every planned
+    tick (the replay's columns)."""
 
     outcome: Outcome
     trace: Trace
@@ -116,9 +118,10 @@ class Loop:
     sensed: SensedCostmap | None = None  # the global costmap marked from the scans, if so
     sensed_navfn: Navfn | None = None  # navfn on its latest costs
     rows: list[dict[str, Any]] = field(default_factory=list)
+    plans: dict[bytes, F64] = field(default_factory=dict)  # the last plan, by its grid plan
     timings: dict[str, float] = field(
         default_factory=lambda: dict.fromkeys(
-            ("scan", "costmap", "planning", "global_planner"), 0.0
+            ("scan", "costmap", "planning", "global_planner", "frame", "row"), 0.0
         )
     )
 
@@ -135,13 +138,22 @@ def scan_costmaps(profile: Profile[Any]) -> BuiltCostmaps:
 def cast_scan(world: OccupancyMap, laser: LaserSpec, base: Base) -> F64:
     """The laser's ranges cast in the world from its true pose (with the scan noise drawn from
     the base's generator); +inf where nothing is within range."""
-    mount = np.asarray(laser.pose, dtype=np.float64)
-    angles = laser.angle_min + laser.angle_increment * np.arange(laser.beams)
+    mount, angles = _beams(laser)
     origin = world.to_grid(compose(base.pose, mount))
     ranges = _caster(world).cast(origin, angles, laser.range_max)
     if laser.scan_noise > 0.0:
         ranges = ranges + base.rng.normal(0.0, laser.scan_noise, ranges.shape[0])
     return np.where(ranges <= laser.range_max, ranges, np.inf)
+
+
+@functools.lru_cache(maxsize=8)
+def _beams(laser: LaserSpec) -> tuple[F64, F64]:
+    """The laser's mount pose and beam angles, made once per laser."""
+    mount = np.asarray(laser.pose, dtype=np.float64)
+    angles = np.asarray(laser.angle_min + laser.angle_increment * np.arange(laser.beams))
+    mount.setflags(write=False)
+    angles.setflags(write=False)
+    return mount, angles
 
 
 @functools.lru_cache(maxsize=8)
@@ -152,9 +164,16 @@ def _caster(world: OccupancyMap) -> GridCaster:
 
 def _planned_tick(loop: Loop, index: int, t_ns: int) -> Decision:
     """The tick's frame from the published messages, planned by the engine."""
-    tick = loop.engine.step(loop.published.frame(index, t_ns))
-    loop.timings["costmap"] += tick.row["costmap_ms"] / 1e3
-    loop.timings["planning"] += tick.row["plan_ms"] / 1e3
+    t0 = time.perf_counter()
+    frame = loop.published.frame(index, t_ns)
+    t1 = time.perf_counter()
+    tick = loop.engine.step(frame)
+    engine_s = time.perf_counter() - t1
+    costmap_s, plan_s = tick.row["costmap_ms"] / 1e3, tick.row["plan_ms"] / 1e3
+    loop.timings["frame"] += t1 - t0
+    loop.timings["costmap"] += costmap_s
+    loop.timings["planning"] += plan_s
+    loop.timings["row"] += engine_s - costmap_s - plan_s
     loop.rows.append(tick.row)
     loop.published.decision(t_ns, tick.decision)
     return tick.decision
@@ -193,9 +212,19 @@ def check_placement(world: OccupancyMap, footprint: Footprint, start: F64, goal:
         raise PlacementError(msg)
 
 
-def _plan(world: OccupancyMap, navfn: Navfn, pose: F64, goal: F64) -> F64:
+def _plan(
+    world: OccupancyMap, navfn: Navfn, pose: F64, goal: F64, memo: dict[bytes, F64] | None = None
+) -> F64:
+    """navfn's plan from ``pose`` to ``goal`` in the map frame; with ``memo``, a grid plan
+    equal to the last one (bit for bit: a replan from the same cells) is not moved again."""
     grid_plan = navfn.plan(world.to_grid(pose), world.to_grid(goal), shown=(pose, goal))
-    return np.asarray(world.from_grid(grid_plan))
+    if memo is None:
+        return np.asarray(world.from_grid(grid_plan))
+    key = grid_plan.tobytes()
+    if key not in memo:
+        memo.clear()
+        memo[key] = np.asarray(world.from_grid(grid_plan))
+    return memo[key].copy()
 
 
 def run_simulation(
@@ -475,7 +504,7 @@ def _replan(loop: Loop, t_ns: int) -> None:
     t0 = time.perf_counter()
     try:
         if loop.sensed is None:
-            plan = _plan(loop.world, loop.navfn, loop.base.pose, loop.goal)
+            plan = _plan(loop.world, loop.navfn, loop.base.pose, loop.goal, loop.plans)
         else:
             plan = _sensed_plan(loop)
     except DwatuneError:
