@@ -81,6 +81,13 @@ def test_origin_yaw_moves_cells(tmp_path: Path) -> None:
     assert m.cell_of([0.95, 2.35]) == (3, 0)
     assert m.cell_of([1.05, 2.35]) is None
     np.testing.assert_allclose(m.from_grid(m.to_grid([0.3, 2.9, 0.2])), [0.3, 2.9, 0.2])
+    # Many poses at once (the collision check's steps between two ticks): each as alone.
+    poses = np.column_stack([np.linspace(0.0, 1.0, 7), np.linspace(2.0, 3.0, 7), np.zeros(7)])
+    poses[:, 2] = np.linspace(-3.0, 3.0, 7)
+    many = m.to_grid(poses)
+    assert many.shape == (7, 3)
+    np.testing.assert_allclose(many, [m.to_grid(p) for p in poses], atol=1e-12)
+    np.testing.assert_allclose(m.to_grid(poses[:, :2]), [m.to_grid(p[:2]) for p in poses])
 
 
 GOOD = {

@@ -75,10 +75,12 @@ class OccupancyMap:
         return self.data >= OCCUPIED
 
     def to_grid(self, pose: ArrayLike) -> F64:
-        """``pose`` (``[x, y, yaw]`` or ``[x, y]`` in the map frame) in the grid frame."""
+        """``pose`` (``[x, y, yaw]`` or ``[x, y]`` in the map frame, or an (n, 3) or (n, 2)
+        array of them) in the grid frame; a pose without yaw has yaw 0."""
         p = np.asarray(pose, dtype=np.float64)
-        full = np.array([p[0], p[1], p[2] if p.shape[0] > 2 else 0.0])
-        return compose(inverse(self.origin), full)
+        if p.shape[-1] == 2:
+            p = np.concatenate([p, np.zeros((*p.shape[:-1], 1))], axis=-1)
+        return compose(inverse(self.origin), p)
 
     def from_grid(self, pose: ArrayLike) -> F64:
         """``pose`` (``[x, y, yaw]`` in the grid frame) in the map frame."""
