@@ -150,12 +150,18 @@ class LocalCostmap:
         self._wake_ns = expected_end
 
     def _cycle(self, pose: F64, scans: Sequence[Scan]) -> Costmap:
-        p = self.params
-        res = p.resolution
+        res = self.params.resolution
         size_y, size_x = self._master.shape
         x, y = float(pose[0]), float(pose[1])
         target = (x - size_in_meters(size_x, res) / 2, y - size_in_meters(size_y, res) / 2)
         self._origin = shift_window(self._master, self._origin, res, target, self.default)
+        return self._update(pose, scans)
+
+    def _update(self, pose: F64, scans: Sequence[Scan]) -> Costmap:
+        """The layers' bounds, costs and inflation over the updated box of the window where it
+        now is; the master grid's copy."""
+        res = self.params.resolution
+        size_y, size_x = self._master.shape
         bounds = np.array([1e30, 1e30, -1e30, -1e30])
         self._obstacles.update_bounds(pose, scans, bounds)
         bounds = self._inflation_bounds(bounds)

@@ -16,10 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-
 from dwatune.costmap import LocalCostmap
-from dwatune.costmap.grid import world_to_map_enforce_bounds
 from dwatune.costmap.obstacle import ObstacleLayer
 from dwatune.costmap.params import CostmapParams
 from dwatune.footprint import Footprint
@@ -51,21 +48,7 @@ class SensedCostmap(LocalCostmap):
         self._obstacles = _FixedObstacleLayer(params, footprint, size_x, size_y, origin)
 
     def _cycle(self, pose: F64, scans: Sequence[Scan]) -> Costmap:
-        res = self.params.resolution
-        size_y, size_x = self._master.shape
-        bounds = np.array([1e30, 1e30, -1e30, -1e30])
-        self._obstacles.update_bounds(pose, scans, bounds)
-        bounds = self._inflation_bounds(bounds)
-        ox, oy = self._origin
-        x0, y0 = world_to_map_enforce_bounds(bounds[0], bounds[1], ox, oy, res, size_x, size_y)
-        xn, yn = world_to_map_enforce_bounds(bounds[2], bounds[3], ox, oy, res, size_x, size_y)
-        x0, y0 = max(0, x0), max(0, y0)
-        xn, yn = min(size_x, xn + 1), min(size_y, yn + 1)
-        if xn >= x0 and yn >= y0:
-            self._master[y0:yn, x0:xn] = self.default
-            self._obstacles.update_costs(self._master, x0, y0, xn, yn)
-            self._inflation.apply(self._master, x0, y0, xn, yn)
-        return Costmap(self._master.copy(), res, ox, oy, self.frame_id)
+        return self._update(pose, scans)  # a fixed window: no recentring
 
 
 def clear_outside(costmap: LocalCostmap, x: float, y: float, reset_distance: float) -> None:
