@@ -95,17 +95,17 @@ class ObstacleDistance:
             else:
                 self._lethal = _by_column_kernel(cells, cm.data.shape[1])
         if self._metres is not None:
-            return float(
-                _clearance_kernel(self._metres, cm.resolution, cm.origin_x, cm.origin_y, pts, p)
-            )
-        assert self._lethal is not None
-        starts, rows = self._lethal
+            # Every row made: the band kernel only reads them.
+            starts = rows = np.empty(0, dtype=np.int64)
+            done, out = np.ones(cm.data.shape[0], dtype=np.bool_), self._metres
+        else:
+            assert self._lethal is not None
+            (starts, rows), done, out = self._lethal, self._done, self._rows
         return float(
             _band_clearance_kernel(
-                starts, rows, cm.resolution, cm.origin_x, cm.origin_y, pts, p, self._done,
-                self._rows,
+                starts, rows, cm.resolution, cm.origin_x, cm.origin_y, pts, p, done, out
             )
-        )  # fmt: skip
+        )
 
 
 @kernel
@@ -224,8 +224,9 @@ def _band_clearance_kernel(
     starts: I64, rows: I64, res: float, ox: float, oy: float, pts: F64, poses: F64,
     done: NDArray[np.bool_], out: F64,
 ) -> float:  # fmt: skip
-    """:func:`_clearance_kernel` on the rows of the transform the points fall on, each made
-    by :func:`_row_kernel` into ``out`` when first met (``done`` marks the rows made)."""
+    """The smallest distance under any outline point ``pts`` at any pose (NaN if none is on
+    the map), from the rows of the transform the points fall on, each made by
+    :func:`_row_kernel` into ``out`` when first met (``done`` marks the rows made)."""
     size_y, size_x = out.shape
     g = np.empty(size_x, dtype=np.int64)
     best = np.inf
@@ -244,29 +245,6 @@ def _band_clearance_kernel(
                 _row_kernel(starts, rows, size_y, my, res, g, out)
                 done[my] = True
             value = out[my, mx]
-            if value < best:
-                best = value
-    return best if seen else np.nan
-
-
-@kernel
-def _clearance_kernel(metres: F64, res: float, ox: float, oy: float, pts: F64, poses: F64) -> float:
-    """The smallest ``metres`` cell under any outline point at any pose; NaN if none is on
-    (a NaN point is off the map)."""
-    size_y, size_x = metres.shape
-    best = np.inf
-    seen = False
-    for k in range(poses.shape[0]):
-        c = np.cos(poses[k, 2])
-        s = np.sin(poses[k, 2])
-        for i in range(pts.shape[0]):
-            x = poses[k, 0] + c * pts[i, 0] - s * pts[i, 1]
-            y = poses[k, 1] + s * pts[i, 0] + c * pts[i, 1]
-            mx, my = _world_to_cell_kernel(x, y, ox, oy, res, size_x, size_y)
-            if mx < 0:
-                continue
-            seen = True
-            value = metres[my, mx]
             if value < best:
                 best = value
     return best if seen else np.nan
